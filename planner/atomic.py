@@ -35,3 +35,12 @@ def current_umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def fsync_path(path: str | Path) -> None:
+    """Flush a file's or a folder's contents to the disk (a folder: its entries, i.e. renames)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)

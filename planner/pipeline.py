@@ -5,6 +5,7 @@ Pure functions, no I/O. The CLI and the service are thin shells over these.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -118,21 +119,29 @@ class Plan:
 
 
 def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: str = "syntec",
-         dt: float | None = None, blend: str = "heuristic", return_home_fj: float | None = None) -> Plan:
-    """The whole pipeline without I/O: targets, candidates, selection, time law, program."""
+         dt: float | None = None, blend: str = "heuristic", return_home_fj: float | None = None,
+         on_stage: Callable[[str], None] | None = None) -> Plan:
+    """The whole pipeline without I/O: targets, candidates, selection, time law, program.
+
+    ``on_stage(name)`` is called as each stage starts (``select``, ``timing``, ``program``): the
+    CLI's progress bar and the service's job progress."""
     import time
 
     from .post import emit_checked, get_dialect
     from .post.program import program_from_selection
+    stage = on_stage or (lambda _name: None)
     stages = {}
+    stage("select")
     t0 = time.perf_counter()
     rep = run_selection(job, profile)
     stages["select"] = time.perf_counter() - t0
     if rep.selection.status != "ok":
         raise JobError([("waypoints", "; ".join(r for _, r in rep.selection.failed))])
+    stage("timing")
     t0 = time.perf_counter()
     traj = time_selection(rep, mode, dt, blend)
     stages["timing"] = time.perf_counter() - t0
+    stage("program")
     t0 = time.perf_counter()
     d = get_dialect(dialect)
     rh = job.return_home
@@ -144,10 +153,12 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
                 program_file=f"program.{d.extension}", stage_seconds=stages)
 
 
-def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv: bool = True) -> list:
+def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv: bool = True,
+                  durable: bool = False) -> list:
     """Write every output into ``out_dir`` atomically: all files are built in a temporary
     directory beside it first, then renamed into place; on any error nothing is left behind.
-    Returns the written paths."""
+    ``durable`` also flushes the files and the folders to the disk (fsync) before returning, for
+    a caller that then reports them as done (the service). Returns the written paths."""
     import os
     import shutil
     import tempfile
@@ -157,7 +168,7 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
     out = Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    from .atomic import current_umask
+    from .atomic import current_umask, fsync_path
     os.chmod(tmp, 0o777 & ~current_umask())   # mkdtemp makes 0700
     try:
         (tmp / p.program_file).write_text(p.program_text)
@@ -173,12 +184,18 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
             joints_png(p, tmp / "joints.png")
         (tmp / "plan.json").write_text(export.plan_json(p))
         names = sorted(x.name for x in tmp.iterdir())
+        if durable:
+            for n in names:
+                fsync_path(tmp / n)
         if not out.exists():
             os.replace(tmp, out)          # one rename: the whole set appears at once
         else:
             for n in names:
                 os.replace(tmp / n, out / n)
             shutil.rmtree(tmp, ignore_errors=True)
+        if durable:
+            fsync_path(out)
+            fsync_path(out.parent)
         return [out / n for n in names]
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
@@ -52,7 +54,7 @@ class RobotSpec:
     tool_length_m : float or None
         Tool length along the flange z, when the tool was given as a length.
     inertia : tuple of LinkInertia, or None
-    sources : dict
+    sources : mapping (read-only)
         Where each group of numbers comes from (``"dh[2]"``, ``"joints[0]"``, ...).
     """
 
@@ -68,7 +70,7 @@ class RobotSpec:
     tool_length_m: float | None
     default_tool_length_m: float
     inertia: tuple[LinkInertia, ...] | None
-    sources: dict = field(repr=False)
+    sources: Mapping[str, str] = field(repr=False)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -134,17 +136,36 @@ def load(name_or_path: str | Path, *, tool_length_mm: float | None = None, T_fla
         A full tool transform in metres instead of a length.
     """
     path = resolve(name_or_path)
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise RobotFileError(f"{path}: not valid TOML: {exc}") from None
-    spec = _parse(doc, path)
+    spec = _load_file(path)
     if tool_length_mm is not None or T_flange_tcp is not None:
         try:
             spec = spec.with_tool(tool_length_mm=tool_length_mm, T_flange_tcp=T_flange_tcp)
         except (ValueError, KinematicsError) as exc:
             raise RobotFileError(f"{path}: tool: {exc}") from None
+    return spec
+
+
+#: Parsed files by (absolute path, mtime_ns, size): a spec is immutable (frozen dataclasses,
+#: read-only arrays), so one parse serves every later load until the file changes. The planner
+#: loads its robot once per plan, and parsing is ~1 ms, a tenth of a small plan.
+_CACHE: dict[tuple[str, int, int], RobotSpec] = {}
+_CACHE_MAX = 64
+
+
+def _load_file(path: Path) -> RobotSpec:
+    st = path.stat()
+    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    spec = _CACHE.get(key)
+    if spec is None:
+        try:
+            with open(path, "rb") as fh:
+                doc = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as exc:
+            raise RobotFileError(f"{path}: not valid TOML: {exc}") from None
+        spec = _parse(doc, path)
+        if len(_CACHE) >= _CACHE_MAX:
+            _CACHE.clear()
+        _CACHE[key] = spec
     return spec
 
 
@@ -315,7 +336,7 @@ def _parse(doc: dict, path: Path) -> RobotSpec:
         arr.setflags(write=False)
     return RobotSpec(name=name, title=str(doc["title"]), path=path, chain=chain, max_vel=vel_a, max_acc=acc_a,
                      max_jerk=jerk_a, max_torque=torque_a, home=home, tool_length_m=tool_len, default_tool_length_m=tool_len,
-                     inertia=inertia, sources=sources)
+                     inertia=inertia, sources=MappingProxyType(sources))
 
 
 __all__ = ["load", "names", "resolve", "RobotSpec", "RobotFileError", "LinkInertia", "DATA_DIR"]

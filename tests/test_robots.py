@@ -144,3 +144,26 @@ def test_spec_is_frozen():
         r.chain.b[0] = 1.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.name = "x"
+
+
+def test_load_reparses_a_changed_file(tmp_path):
+    """The parse cache is keyed by path, mtime and size: an edited file is read again."""
+    import os
+    src = (robots.DATA_DIR / "lai6r.toml").read_text()
+    p = tmp_path / "arm.toml"
+    p.write_text(src)
+    a = robots.load(p)
+    assert robots.load(p) is a                    # unchanged file: the same immutable spec
+    p.write_text(src.replace('title = "', 'title = "edited '))
+    os.utime(p, ns=(1, 1))                        # a new mtime even within the clock's resolution
+    b = robots.load(p)
+    assert b is not a and b.title.startswith("edited ")
+    assert robots.load(p, tool_length_mm=50).tool_length_m == 0.05 and b.tool_length_m != 0.05
+
+
+def test_cached_spec_is_read_only():
+    r = robots.load("lai6r")
+    with pytest.raises(TypeError):
+        r.sources["robot"] = "x"
+    with pytest.raises(ValueError):
+        r.max_vel[0] = 1.0

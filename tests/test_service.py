@@ -35,7 +35,22 @@ def _wait(client, jid: str, timeout_s: float = 10.0) -> dict:
 
 @pytest.fixture
 def client(tmp_path):
-    return TestClient(create_app(tmp_path / "data"))
+    with TestClient(create_app(tmp_path / "data")) as c:   # one event loop and the app's lifespan
+        yield c
+
+
+@pytest.fixture
+def make_client():
+    """Clients of apps with their own limits, each entered (lifespan, one event loop) and closed."""
+    clients = []
+
+    def make(*args, **kw):
+        c = TestClient(create_app(*args, **kw))
+        clients.append(c.__enter__())
+        return c
+    yield make
+    for c in clients:
+        c.__exit__(None, None, None)
 
 
 def test_openapi_file_is_in_sync(tmp_path):
@@ -77,11 +92,11 @@ def test_errors_carry_the_cli_text(client):
     assert r.status_code == 422 and "library robot names only" in r.json()["detail"]
 
 
-def test_limits_body_waypoints(tmp_path):
-    c = TestClient(create_app(tmp_path / "d", max_body_bytes=500))
+def test_limits_body_waypoints(tmp_path, make_client):
+    c = make_client(tmp_path / "d", max_body_bytes=500)
     r = c.post("/v1/plan", json={"job": JOB})
     assert r.status_code == 413 and "exceed the limit of 500" in r.json()["detail"]
-    c = TestClient(create_app(tmp_path / "e", max_waypoints=5))
+    c = make_client(tmp_path / "e", max_waypoints=5)
     r = c.post("/v1/plan", json={"job": JOB})
     assert r.status_code == 413 and "8 waypoints exceed the service limit of 5" in r.json()["detail"]
 
@@ -116,21 +131,18 @@ def test_failed_async_job_reports_why(client):
     assert st["status"] == "failed" and "fanuc" in st["error"] and "move 8" in st["error"]
 
 
-def test_queue_full_answers_503(tmp_path, monkeypatch):
-    import planner.pipeline as pl
-    gate = threading.Event()
-    real = pl.plan
-
-    def slow(*a, **k):
-        gate.wait(10)
-        return real(*a, **k)
-    monkeypatch.setattr(pl, "plan", slow)
-    c = TestClient(create_app(tmp_path / "d", workers=1, queue_limit=0))
-    first = c.post("/v1/jobs", json={"job": JOB})
+def test_queue_full_answers_503(tmp_path, make_client):
+    import bench_timing
+    c = make_client(tmp_path / "d", workers=1, queue_limit=0)
+    first = c.post("/v1/jobs", json={"job": bench_timing.grid_job(300)})   # holds the only slot for a while
     assert first.status_code == 202
     r = c.post("/v1/jobs", json={"job": JOB})
     assert r.status_code == 503 and r.headers["retry-after"] == "1" and "queue full" in r.json()["detail"]
-    gate.set()
+    r = c.post("/v1/plan", json={"job": JOB})
+    assert r.status_code == 503
+    st = _wait(c, first.json()["id"], timeout_s=60)
+    assert st["status"] == "done"
+    assert c.post("/v1/plan", json={"job": JOB}).status_code == 200   # the slot came back
 
 
 def test_restart_reports_interrupted_jobs_as_failed(tmp_path):
@@ -170,8 +182,8 @@ def test_real_uvicorn_process(tmp_path):
         proc.wait(10)
 
 
-def test_many_clients_every_job_accounted_for(tmp_path):
-    c = TestClient(create_app(tmp_path / "d", workers=2, queue_limit=64))
+def test_many_clients_every_job_accounted_for(tmp_path, make_client):
+    c = make_client(tmp_path / "d", workers=2, queue_limit=64)
     small = {"robot": "lai6r", "tool": {"length_mm": 10}, "waypoints": JOB["waypoints"][:3]}
     ids, errors = [], []
 
@@ -193,11 +205,11 @@ def test_many_clients_every_job_accounted_for(tmp_path):
     assert all(c.get(f"/v1/jobs/{j}").json()["status"] == "done" for j in ids)
 
 
-def test_fuzzed_requests_never_give_5xx(tmp_path):
+def test_fuzzed_requests_never_give_5xx(tmp_path, make_client):
     """Hypothesis over the request shapes of the OpenAPI document: any body is a 2xx or a 4xx."""
     from hypothesis import HealthCheck, given, settings
     from hypothesis import strategies as st
-    c = TestClient(create_app(tmp_path / "d"))
+    c = make_client(tmp_path / "d")
     num = st.one_of(st.floats(-1e4, 1e4, allow_nan=False), st.integers(-10, 10), st.just("x"), st.none())
     vec = st.lists(num, min_size=0, max_size=10)
     body = st.fixed_dictionaries({}, optional={"robot": st.sampled_from(["lai6r", "puma560", "nope", ""]),

@@ -4,22 +4,32 @@
 default. Endpoints live under ``/v1`` (the OpenAPI document is served at ``/openapi.json`` and
 committed as ``planner/service/openapi.json``; a test keeps the two in sync).
 
-A synchronous ``POST /v1/plan`` answers with the summary and the NC program as soon as they
-are planned; the CSV, MCAP and plot are rendered on their first GET (planned again from the
-stored request: the plan is deterministic). Asynchronous jobs write every artifact.
+Planning runs in a pool of worker processes (``workers``, default 2; :mod:`.work` says why not
+threads), off the event loop; the job store's writes run on one thread of their own. A
+synchronous ``POST /v1/plan`` answers with the summary and the NC program once they and
+plan.json are on disk (flushed) and the job is committed, in one SQLite commit; the CSV, MCAP
+and plot are rendered on their first GET (planned again from the stored request: the plan is
+deterministic). Asynchronous jobs write every artifact and report their stage as progress.
 
 Errors carry the same text as the CLI: invalid input (a :class:`~planner.errors.PlanningError`
 or ``ValueError``) is 422, an unknown robot or job 404, a body above ``max_body_bytes`` 413, a
 job above ``max_waypoints`` 413, a full work queue 503 with ``Retry-After``, a plan that takes
-longer than ``plan_timeout_s`` 504. Planning runs off the event loop in a bounded thread pool.
+longer than ``plan_timeout_s`` 504 (the worker finishes it in the background; its slot stays
+taken until then). The body limit counts the bytes received, with or without Content-Length.
 """
 
 from __future__ import annotations
 
 import asyncio
+import functools
+import multiprocessing
+import os
 import shutil
 import threading
-from concurrent.futures import ThreadPoolExecutor
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Literal
 
@@ -67,30 +77,88 @@ class CompareRequest(_Req):
                                 min_length=1)
 
 
+class BodyLimit:
+    """ASGI middleware: 413 for a request body above ``limit`` bytes, judged by Content-Length
+    when given and by the bytes actually received otherwise (a chunked body has no length)."""
+
+    def __init__(self, app, limit: int):
+        self.app, self.limit = app, limit
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        from starlette.exceptions import HTTPException
+        from starlette.responses import JSONResponse
+        n = dict(scope["headers"]).get(b"content-length", b"")
+        if n.isdigit() and int(n) > self.limit:
+            return await JSONResponse({"detail": f"request body: {int(n)} bytes exceed the limit of {self.limit}"},
+                                      status_code=413)(scope, receive, send)
+        total = 0
+
+        async def counted():
+            nonlocal total
+            msg = await receive()
+            if msg["type"] == "http.request":
+                total += len(msg.get("body", b""))
+                if total > self.limit:
+                    raise HTTPException(413, f"request body: more than {self.limit} bytes received, above the limit")
+            return msg
+        await self.app(scope, counted, send)
+
+
 def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_bytes: int = 8 << 20,
                max_waypoints: int = 10_000, plan_timeout_s: float = 60.0):
-    from fastapi import FastAPI, HTTPException, Request
+    from fastapi import FastAPI, HTTPException
     from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 
     import robots as robot_lib
 
     from ..job import parse_job
     from ..views import fk_view, ik_view, robot_view, target_matrix
+    from . import work
     from .store import JobStore
 
     store = JobStore(Path(data_dir))
-    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sixr-plan")
-    slots = threading.BoundedSemaphore(queue_limit + workers) if queue_limit >= 0 else None
-    app = FastAPI(title="sixr-planner", version="0.1.0",
-                  description="Task planning for 6R arms: every IK solution, DP selection, verified time laws, NC programs.")
-    app.state.store, app.state.pool = store, pool
+    ctx = multiprocessing.get_context("spawn")    # never fork a process that runs threads
+    progress_q = ctx.Queue()
+    progress: dict[str, dict] = {}                # job id -> {"stage", "fraction"} while it runs
+    pools: list[ProcessPoolExecutor] = []
 
-    @app.middleware("http")
-    async def limit_body(request: Request, call_next):
-        n = request.headers.get("content-length")
-        if n is not None and n.isdigit() and int(n) > max_body_bytes:
-            return JSONResponse({"detail": f"request body: {n} bytes exceed the limit of {max_body_bytes}"}, status_code=413)
-        return await call_next(request)
+    def new_pool() -> ProcessPoolExecutor:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=work.init_worker,
+                                   initargs=(progress_q, os.getpid()))
+        pools[:] = [pool]
+        return pool
+    new_pool()
+    db = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sixr-store")   # commits (fsync) off the loop
+    slots = threading.BoundedSemaphore(queue_limit + workers) if queue_limit >= 0 else None
+
+    def read_progress():
+        """Stages reported by the workers; the first one marks the job running (a worker has it)."""
+        while (item := progress_q.get()) is not None:
+            jid, stage, fraction = item
+            if jid in progress:
+                if progress[jid]["stage"] == "queued":
+                    try:
+                        db.submit(store.start, jid)
+                    except RuntimeError:   # shutting down
+                        return
+                progress[jid] = {"stage": stage, "fraction": fraction}
+    reader = threading.Thread(target=read_progress, name="sixr-progress", daemon=True)
+    reader.start()
+
+    @asynccontextmanager
+    async def lifespan(_app):
+        yield
+        for pool in pools:
+            pool.shutdown(wait=False, cancel_futures=True)
+        db.shutdown(wait=True)
+        progress_q.put(None)
+
+    app = FastAPI(title="sixr-planner", version="0.1.0", lifespan=lifespan,
+                  description="Task planning for 6R arms: every IK solution, DP selection, verified time laws, NC programs.")
+    app.state.store = store
+    app.add_middleware(BodyLimit, limit=max_body_bytes)
 
     @app.exception_handler(PlanningError)
     async def planning_error(request, exc):
@@ -116,17 +184,44 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
             raise HTTPException(422, "robot: the service takes library robot names only (see GET /v1/robots)")
         return parse_job(d)
 
-    async def _run(fn, *args):
-        """Run ``fn`` in the worker pool; 503 when the queue is full, 504 past the time-out."""
+    async def _db(fn, *args, **kw):
+        return await asyncio.get_running_loop().run_in_executor(db, functools.partial(fn, *args, **kw))
+
+    def _submit(fn, *args, **kw):
+        try:
+            return pools[0].submit(fn, *args, **kw)
+        except BrokenProcessPool:      # a worker died (killed, out of memory): start a new pool
+            return new_pool().submit(fn, *args, **kw)
+
+    def _take_slot() -> None:
         if slots is not None and not slots.acquire(blocking=False):
             raise HTTPException(503, "the planner is busy: work queue full", headers={"Retry-After": "1"})
-        loop = asyncio.get_running_loop()
-        fut = loop.run_in_executor(pool, fn, *args)
-        fut.add_done_callback(lambda _f: slots.release() if slots is not None else None)
+
+    def _release(_f=None) -> None:
+        if slots is not None:
+            slots.release()
+
+    def _result(res: dict) -> dict:
+        if "error" in res:
+            raise HTTPException(422, res["error"])
+        return res
+
+    async def _run(fn, *args, **kw) -> dict:
+        """Run ``fn`` in a worker process; 503 when the queue is full, 504 past the time-out."""
+        _take_slot()
         try:
-            return await asyncio.wait_for(asyncio.shield(fut), timeout=plan_timeout_s)
+            fut = _submit(fn, *args, **kw)
+        except BaseException:
+            _release()
+            raise
+        fut.add_done_callback(_release)
+        try:
+            return await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(fut)), timeout=plan_timeout_s)
         except asyncio.TimeoutError:
             raise HTTPException(504, f"plan time-out: longer than {plan_timeout_s:g} s") from None
+        except BrokenProcessPool:
+            raise HTTPException(503, "a planner worker process died; the pool was restarted, try again",
+                                headers={"Retry-After": "1"}) from None
 
     @app.get(f"{API}/health")
     def health():
@@ -150,62 +245,56 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         T = target_matrix(req.xyz_mm, noa=req.noa, rpy_deg=req.rpy_deg, quat_wxyz=req.quat_wxyz)
         return ik_view(robot, T, req.q_ref_deg)
 
-    def _plan_into(jid: str, req: PlanRequest, full: bool = True) -> dict:
-        """Plan and write the artifacts; ``full=False`` writes the program and plan.json only (the
-        synchronous answer), the others are rendered on their first GET (:func:`_ensure`)."""
-        import numpy as np
-
-        from ..pipeline import plan, write_outputs
-        job = _job(req.job)
-        p = plan(job, profile=req.profile, mode=req.mode, dialect=req.dialect)
-        out = store.artifact_root(jid)
-        write_outputs(p, out, png=full, mcap=full, csv=full)
-        sel, traj = p.selection.selection, p.trajectory
-        summary = {"job": job.name, "robot": p.selection.robot.name, "profile": p.selection.profile.name,
-                   "mode": traj.mode, "cycle_time_s": traj.duration, "waypoints": len(job.waypoints),
-                   "joints_deg": [[float(x) for x in row] for row in np.degrees(sel.q)],
-                   "labels": [lab.short for lab in sel.labels], "warnings": sel.warnings + traj.notes,
-                   "program_file": p.program_file, "dialect": p.dialect}
-        return {"summary": summary, "program": p.program_text, "dir": out}
-
     def _links(jid: str) -> dict:
         return {k: f"{API}/jobs/{jid}/artifacts/{k}" for k in ARTIFACTS}
 
     @app.post(f"{API}/plan")
     async def plan_sync(req: PlanRequest):
         _job(req.job)   # validate before queueing: 4xx with the CLI's text
-        jid = store.create(req.model_dump())
-        store.start(jid)
+        jid, created = store.new_id(), time.time()
+        body, out = req.model_dump(), store.artifact_root(jid)
         try:
-            res = await _run(_plan_into, jid, req, False)
+            res = _result(await _run(work.plan_job, body, str(out), full=False))
         except HTTPException as exc:
-            store.fail(jid, str(exc.detail))
+            await _db(store.record, jid, body, status="failed", created=created, started=created, error=str(exc.detail))
             raise
-        except (PlanningError, ValueError) as exc:
-            store.fail(jid, str(exc))
-            raise
-        store.finish(jid, res["summary"], res["dir"])
+        await _db(store.record, jid, body, status="done", created=created, started=created, summary=res["summary"],
+                  artifact_dir=out)
         return {"id": jid, "summary": res["summary"], "program": res["program"], "artifacts": _links(jid)}
 
     @app.post(f"{API}/jobs", status_code=202)
     async def submit(req: PlanRequest):
         _job(req.job)
-        jid = store.create(req.model_dump())
-        if slots is not None and not slots.acquire(blocking=False):
-            store.fail(jid, "the planner is busy: work queue full")
-            raise HTTPException(503, "the planner is busy: work queue full", headers={"Retry-After": "1"})
+        body = req.model_dump()
+        jid = await _db(store.create, body)
+        try:
+            _take_slot()
+        except HTTPException as exc:
+            await _db(store.fail, jid, str(exc.detail))
+            raise
+        progress[jid] = {"stage": "queued", "fraction": 0.0}
 
-        def work():
-            try:
-                store.start(jid)
-                res = _plan_into(jid, req)
-                store.finish(jid, res["summary"], res["dir"])
-            except Exception as exc:   # the job's failure is its result, recorded with its reason
-                store.fail(jid, str(exc))
-            finally:
-                if slots is not None:
-                    slots.release()
-        pool.submit(work)
+        def finished(fut):   # on the pool's thread; the store's writes go to the store's thread
+            def record():
+                try:
+                    res = fut.result()
+                    if "error" in res:
+                        store.fail(jid, res["error"])
+                    else:
+                        store.finish(jid, res["summary"], store.artifact_root(jid))
+                except Exception as exc:   # the job's failure is its result, recorded with its reason
+                    store.fail(jid, f"{type(exc).__name__}: {exc}")
+                finally:
+                    _release()
+                    progress.pop(jid, None)
+            db.submit(record)
+        try:
+            fut = _submit(work.plan_job, body, str(store.artifact_root(jid)), full=True, jid=jid)
+        except BaseException:
+            _release()
+            progress.pop(jid, None)
+            raise
+        fut.add_done_callback(finished)
         return {"id": jid, "status": "queued", "links": {"self": f"{API}/jobs/{jid}"}}
 
     @app.get(f"{API}/jobs/{{jid}}")
@@ -216,25 +305,25 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         d.pop("artifact_dir", None)
         if d["status"] == "done":
             d["artifacts"] = _links(jid)
+            d["progress"] = {"stage": "done", "fraction": 1.0}
+        elif d["status"] in ("queued", "running"):
+            d["progress"] = progress.get(jid, {"stage": d["status"], "fraction": 0.0})
         return d
 
-    render_locks: dict[str, threading.Lock] = {}
-    render_guard = threading.Lock()
+    render_locks: dict[str, asyncio.Lock] = {}
 
-    def _ensure(jid: str) -> None:
+    async def _ensure(jid: str, artifact_dir: Path) -> None:
         """Render a synchronous plan's remaining artifacts (CSV, MCAP, plot) on first request: the
         plan is deterministic, so it is planned again from the stored request, once per job."""
-        with render_guard:
-            lock = render_locks.setdefault(jid, threading.Lock())
-        with lock:
-            d = store.get(jid)
-            if all((Path(d["artifact_dir"]) / f).exists() for f in ARTIFACTS.values() if f):
-                return
-            _plan_into(jid, PlanRequest(**store.request(jid)), True)
+        lock = render_locks.setdefault(jid, asyncio.Lock())
+        async with lock:
+            if not all((artifact_dir / f).exists() for f in ARTIFACTS.values() if f):
+                _result(await _run(work.plan_job, await _db(store.request, jid), str(artifact_dir), full=True))
+        render_locks.pop(jid, None)
 
     @app.get(f"{API}/jobs/{{jid}}/artifacts/{{name}}")
-    def artifact(jid: str, name: str):
-        d = store.get(jid)
+    async def artifact(jid: str, name: str):
+        d = await _db(store.get, jid)
         if d is None:
             raise HTTPException(404, f"job {jid!r} not found")
         if name not in ARTIFACTS:
@@ -244,7 +333,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         fname = ARTIFACTS[name] or d["summary"]["program_file"]
         path = Path(d["artifact_dir"]) / fname
         if not path.exists():
-            _ensure(jid)
+            await _ensure(jid, path.parent)
         if name == "program":
             return PlainTextResponse(path.read_text())
         return FileResponse(path, media_type=MEDIA[name], filename=fname)
@@ -262,10 +351,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
 
     @app.post(f"{API}/compare-weights")
     async def compare(req: CompareRequest):
-        from ..pipeline import run_selection
-        from ..report import compare_rows
-        job = _job(req.job)
-        reports = await _run(lambda: [run_selection(job, n) for n in req.profiles])
-        return {"job": job.name, "rows": compare_rows(reports)}
+        _job(req.job)
+        return _result(await _run(work.compare_job, req.job, list(req.profiles)))
 
     return app

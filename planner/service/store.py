@@ -51,8 +51,23 @@ class JobStore:
                 self._db.execute("UPDATE jobs SET status='failed', finished=?, error=? WHERE status=?",
                                  (now, f"interrupted: the service stopped while the job was {state}", state))
 
+    @staticmethod
+    def new_id() -> str:
+        return uuid.uuid4().hex
+
+    def record(self, jid: str, request: dict, *, status: str, created: float, started: float,
+               summary: dict | None = None, artifact_dir: Path | None = None, error: str | None = None) -> None:
+        """Store a finished job in one commit (a synchronous plan: its id reaches the client
+        only with the answer, so its queued and running states need no durable record)."""
+        with self._lock:
+            self._db.execute("INSERT INTO jobs (id, status, created, started, finished, error, request, summary, artifact_dir) "
+                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                             (jid, status, created, started, time.time(), error, json.dumps(request),
+                              None if summary is None else json.dumps(summary),
+                              None if artifact_dir is None else str(artifact_dir)))
+
     def create(self, request: dict) -> str:
-        jid = uuid.uuid4().hex
+        jid = self.new_id()
         with self._lock:
             self._db.execute("INSERT INTO jobs (id, status, created, request) VALUES (?, 'queued', ?, ?)",
                              (jid, time.time(), json.dumps(request)))
@@ -60,7 +75,7 @@ class JobStore:
 
     def start(self, jid: str) -> None:
         with self._lock:
-            self._db.execute("UPDATE jobs SET status='running', started=? WHERE id=?", (time.time(), jid))
+            self._db.execute("UPDATE jobs SET status='running', started=? WHERE id=? AND status='queued'", (time.time(), jid))
 
     def finish(self, jid: str, summary: dict, artifact_dir: Path) -> None:
         with self._lock:

@@ -23,24 +23,26 @@ class PhaseSegment:
     def evaluate(self, tau: np.ndarray):
         """Exact position, velocity, acceleration, jerk at local times ``tau`` (n,): (n, 6) each."""
         tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration)
-        n = len(tau)
         P = self.t.shape[1]
-        q = np.empty((n, 6))
-        qd, qdd, jk = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
-        for d in range(6):
-            starts = np.concatenate([[0.0], np.cumsum(self.t[d])])
-            k = np.clip(np.searchsorted(starts, tau, side="right") - 1, 0, P - 1)
-            s = np.minimum(tau - starts[k], self.t[d, k])
-            j, a, v, p = self.j[d, k], self.a[d, k], self.v[d, k], self.p[d, k]
-            q[:, d] = p + s * (v + s * (a / 2.0 + s * j / 6.0))
-            qd[:, d] = v + s * (a + s * j / 2.0)
-            qdd[:, d] = a + s * j
-            jk[:, d] = j
-            # ruckig's discrete duration pads the end with a hold at the final state (its phases
-            # can end before the whole-period duration)
-            hold = tau >= starts[-1]
-            if hold.any():
-                q[hold, d], qd[hold, d], qdd[hold, d], jk[hold, d] = self.p[d, -1], self.v[d, -1], self.a[d, -1], 0.0
+        starts = np.zeros((6, P + 1))
+        np.cumsum(self.t, axis=1, out=starts[:, 1:])
+        # phase of each (sample, joint): how many phase ends lie at or before tau
+        k = np.minimum((starts[None, :, 1:] <= tau[:, None, None]).sum(axis=2), P - 1)
+        d = np.arange(6)[None, :]
+        s = np.minimum(tau[:, None] - starts[d, k], self.t[d, k])
+        j, a, v, p = self.j[d, k], self.a[d, k], self.v[d, k], self.p[d, k]
+        q = p + s * (v + s * (a / 2.0 + s * j / 6.0))
+        qd = v + s * (a + s * j / 2.0)
+        qdd = a + s * j
+        jk = j.copy()
+        # ruckig's discrete duration pads the end with a hold at the final state (its phases
+        # can end before the whole-period duration)
+        hold = tau[:, None] >= starts[None, :, -1]
+        if hold.any():
+            q = np.where(hold, self.p[:, -1], q)
+            qd = np.where(hold, self.v[:, -1], qd)
+            qdd = np.where(hold, self.a[:, -1], qdd)
+            jk[hold] = 0.0
         return q, qd, qdd, jk
 
     def stretched(self, duration: float) -> "PhaseSegment":
@@ -58,33 +60,28 @@ class PhaseSegment:
         Position extremes lie at phase boundaries or where v(s) = 0 inside a phase; velocity
         extremes at boundaries or where a(s) = 0; acceleration is piecewise linear.
         """
-        qmin, qmax, vmax, amax, jmax = (np.empty(6) for _ in range(5))
-        for d in range(6):
-            cand_q = list(self.p[d])
-            cand_v = list(np.abs(self.v[d]))
-            for k in range(self.t.shape[1]):
-                T, j, a, v, p = self.t[d, k], self.j[d, k], self.a[d, k], self.v[d, k], self.p[d, k]
-                if T <= 0:
-                    continue
-                # v(s) = v + a s + j s^2 / 2 = 0
-                if j != 0.0:
-                    disc = a * a - 2.0 * j * v
-                    roots = [] if disc < 0 else [(-a + sgn * np.sqrt(disc)) / j for sgn in (1.0, -1.0)]
-                elif a != 0.0:
-                    roots = [-v / a]
-                else:
-                    roots = []
-                for s in roots:
-                    if 0.0 < s < T:
-                        cand_q.append(p + s * (v + s * (a / 2.0 + s * j / 6.0)))
-                if j != 0.0:   # a(s) = a + j s = 0
-                    s = -a / j
-                    if 0.0 < s < T:
-                        cand_v.append(abs(v + s * (a + s * j / 2.0)))
-            qmin[d], qmax[d] = min(cand_q), max(cand_q)
-            vmax[d] = max(cand_v)
-            amax[d] = np.abs(self.a[d]).max()
-            jmax[d] = np.abs(self.j[d]).max() if self.j.shape[1] else 0.0
+        T, j, a, v, p = self.t, self.j, self.a[:, :-1], self.v[:, :-1], self.p[:, :-1]
+        live = T > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # v(s) = v + a s + j s^2 / 2 = 0: two roots where j != 0, one where only a != 0
+            disc = a * a - 2.0 * j * v
+            sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+            quad = j != 0.0
+            r1 = np.where(quad, (-a + sq) / j, np.where(a != 0.0, -v / a, np.nan))
+            r2 = np.where(quad, (-a - sq) / j, np.nan)
+            s_a = np.where(quad, -a / j, np.nan)           # a(s) = a + j s = 0
+        cand_q = [self.p]
+        for r in (r1, r2):
+            inside = live & (r > 0.0) & (r < T)
+            qr = p + r * (v + r * (a / 2.0 + r * j / 6.0))
+            cand_q.append(np.where(inside, qr, np.nan))
+        inside = live & (s_a > 0.0) & (s_a < T)
+        v_ext = np.where(inside, np.abs(v + s_a * (a + s_a * j / 2.0)), 0.0)
+        allq = np.concatenate(cand_q, axis=1)
+        qmin, qmax = np.nanmin(allq, axis=1), np.nanmax(allq, axis=1)
+        vmax = np.maximum(np.abs(self.v).max(axis=1), v_ext.max(axis=1) if v_ext.shape[1] else 0.0)
+        amax = np.abs(self.a).max(axis=1)
+        jmax = np.abs(self.j).max(axis=1) if self.j.shape[1] else np.zeros(6)
         return qmin, qmax, vmax, amax, jmax
 
 

@@ -63,7 +63,7 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None) 
     for i in range(W):
         lim = move_limits(robot, float(fj[i]))
         m = seg_of == i
-        m |= np.isclose(t, starts[i + 1]) | np.isclose(t, starts[i])
+        m |= _near(t, starts[i + 1]) | _near(t, starts[i])
         checks = [("velocity", traj.qd, lim.vel, "deg/s", "vel"), ("acceleration", traj.qdd, lim.acc, "deg/s^2", "acc")]
         if traj.jerk is not None:
             checks.append(("jerk", traj.jerk, lim.jerk, "deg/s^3", "jerk"))
@@ -104,6 +104,11 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None) 
                     raise TrajectoryViolation(f"straight line: the move into waypoints[{i}] leaves the joint-space line by "
                                               f"{dev:.3g} rad (tolerance {STRAIGHT_TOL_RAD:g}); phase synchronisation failed")
     return used
+
+
+def _near(t: np.ndarray, x: float) -> np.ndarray:
+    """``np.isclose(t, x)`` (default tolerances) without its overhead (called twice per move)."""
+    return np.abs(t - x) <= 1e-8 + 1e-5 * abs(x)
 
 
 def _between_samples(robot, seg, lim, t0: float, i: int, with_jerk: bool, dt: float, torque, used: dict) -> None:

@@ -1,0 +1,81 @@
+"""What the service's worker processes run: plain functions of plain data (picklable both ways).
+
+Planning is CPU-bound Python and numpy on small arrays, so threads in one process share one
+GIL (~30 plans/s on two cores, measured); the service therefore plans in a pool of worker
+processes. Each function takes the request as a dict, plans, writes into the job's folder and
+returns a dict; an error caused by the job comes back as ``{"error": text}`` (our exception
+types carry structured fields that do not survive pickling, the text does), any other
+exception propagates as a bug.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+#: stage -> fraction of the work done when the stage starts (reported by GET /v1/jobs/{id})
+STAGES = {"select": 0.05, "timing": 0.35, "program": 0.7, "outputs": 0.75}
+
+_progress_queue = None
+
+
+def init_worker(progress_queue=None, parent_pid: int | None = None) -> None:
+    """Process-pool initializer: import what planning needs (paid once, not by the first
+    request), keep the progress queue, and exit when the service process is gone (a SIGKILLed
+    service must not leave orphan workers behind)."""
+    global _progress_queue
+    _progress_queue = progress_queue
+    import planner.pipeline  # noqa: F401
+    import planner.post  # noqa: F401
+    import planner.timing.ptp  # noqa: F401
+    if parent_pid is not None:
+        def watch():
+            while os.getppid() == parent_pid:
+                time.sleep(0.5)
+            os._exit(1)
+        threading.Thread(target=watch, name="sixr-parent-watch", daemon=True).start()
+
+
+def _report(jid: str | None, stage: str) -> None:
+    if jid is not None and _progress_queue is not None:
+        _progress_queue.put((jid, stage, STAGES[stage]))
+
+
+def plan_job(req: dict, out_dir: str, *, full: bool, jid: str | None = None) -> dict:
+    """Plan ``req`` (a :class:`~planner.service.PlanRequest` as a dict) and write its outputs to
+    ``out_dir``: everything when ``full``, else the program and plan.json only. Returns the
+    summary and the program text, or ``{"error": ...}`` for a job the planner rejects."""
+    import numpy as np
+
+    from ..errors import PlanningError
+    from ..job import parse_job
+    from ..pipeline import plan, write_outputs
+    try:
+        job = parse_job(req["job"])
+        p = plan(job, profile=req.get("profile"), mode=req.get("mode", "ptp"), dialect=req.get("dialect", "syntec"),
+                 on_stage=lambda s: _report(jid, s))
+        _report(jid, "outputs")
+        write_outputs(p, out_dir, png=full, mcap=full, csv=full, durable=True)
+    except (PlanningError, ValueError) as exc:
+        return {"error": str(exc)}
+    sel, traj = p.selection.selection, p.trajectory
+    summary = {"job": job.name, "robot": p.selection.robot.name, "profile": p.selection.profile.name,
+               "mode": traj.mode, "cycle_time_s": traj.duration, "waypoints": len(job.waypoints),
+               "joints_deg": [[float(x) for x in row] for row in np.degrees(sel.q)],
+               "labels": [lab.short for lab in sel.labels], "warnings": sel.warnings + traj.notes,
+               "program_file": p.program_file, "dialect": p.dialect}
+    return {"summary": summary, "program": p.program_text}
+
+
+def compare_job(job_dict: dict, profiles: list[str]) -> dict:
+    """The weight-profile comparison table of one job, or ``{"error": ...}``."""
+    from ..errors import PlanningError
+    from ..job import parse_job
+    from ..pipeline import run_selection
+    from ..report import compare_rows
+    try:
+        job = parse_job(job_dict)
+        return {"job": job.name, "rows": compare_rows([run_selection(job, n) for n in profiles])}
+    except (PlanningError, ValueError) as exc:
+        return {"error": str(exc)}
