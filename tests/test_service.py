@@ -163,6 +163,37 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _children(pid: int) -> list[int]:
+    """Direct children of ``pid`` (from /proc)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def _gone(pids, timeout_s: float) -> bool:
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        alive = []
+        for p in pids:
+            try:
+                state = (Path("/proc") / str(p) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+            except OSError:
+                continue
+            if state != "Z":
+                alive.append(p)
+        if not alive:
+            return True
+        time.sleep(0.1)
+    return False
+
+
 def test_real_uvicorn_process(tmp_path):
     import httpx
     port = _free_port()
@@ -177,9 +208,13 @@ def test_real_uvicorn_process(tmp_path):
                 time.sleep(0.1)
         r = httpx.post(f"http://127.0.0.1:{port}/v1/plan", json={"job": JOB}, timeout=30)
         assert r.status_code == 200 and "MOVJ" in r.json()["program"]
+        workers = _children(proc.pid)
+        assert workers, "planning ran in worker processes"
     finally:
         proc.terminate()
         proc.wait(10)
+    assert proc.returncode in (0, -15)   # uvicorn re-raises the SIGTERM it handled
+    assert _gone(workers, 10), "a graceful stop leaves no worker behind"
 
 
 def test_many_clients_every_job_accounted_for(tmp_path, make_client):
@@ -254,11 +289,43 @@ def test_restart_after_kill_reports_the_running_job_failed(tmp_path):
             if httpx.get(f"http://127.0.0.1:{port}/v1/jobs/{jid}", timeout=5).json()["status"] == "running":
                 break
             time.sleep(0.05)
+        workers = _children(proc.pid)
         proc.kill()
         proc.wait(10)
+        assert workers and _gone(workers, 10), "workers of a killed service exit by themselves"
         proc = start()
         st = httpx.get(f"http://127.0.0.1:{port}/v1/jobs/{jid}", timeout=5).json()
         assert st["status"] == "failed" and st["error"].startswith("interrupted: the service stopped while the job was")
     finally:
         proc.kill()
         proc.wait(10)
+
+
+def test_body_limit_counts_a_chunked_body(make_client, tmp_path):
+    c = make_client(tmp_path / "d", max_body_bytes=500)
+    body = json.dumps({"job": JOB}).encode()
+
+    def chunks():   # no Content-Length: the body arrives in pieces
+        for k in range(0, len(body), 100):
+            yield body[k:k + 100]
+    r = c.post("/v1/plan", content=chunks(), headers={"content-type": "application/json"})
+    assert r.status_code == 413 and "above the limit" in r.json()["detail"]
+    small = json.dumps({"robot": "lai6r", "joints_deg": [0] * 6}).encode()
+    r = c.post("/v1/fk", content=iter([small[:20], small[20:]]), headers={"content-type": "application/json"})
+    assert r.status_code == 200
+
+
+def test_async_job_reports_progress(client):
+    import bench_timing
+    jid = client.post("/v1/jobs", json={"job": bench_timing.grid_job(300)}).json()["id"]
+    seen = set()
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        st = client.get(f"/v1/jobs/{jid}").json()
+        seen.add((st["status"], st["progress"]["stage"]))
+        assert 0.0 <= st["progress"]["fraction"] <= 1.0
+        if st["status"] in ("done", "failed"):
+            break
+        time.sleep(0.02)
+    assert st["status"] == "done" and st["progress"] == {"stage": "done", "fraction": 1.0}
+    assert any(status == "running" and stage in ("select", "timing", "program", "outputs") for status, stage in seen), seen

@@ -150,10 +150,15 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     @asynccontextmanager
     async def lifespan(_app):
         yield
+        # a graceful stop drains: queued work is cancelled (recorded as interrupted at the next
+        # start), running plans finish and are recorded
         for pool in pools:
-            pool.shutdown(wait=False, cancel_futures=True)
+            pool.shutdown(wait=True, cancel_futures=True)
         db.shutdown(wait=True)
         progress_q.put(None)
+        reader.join(5)
+        progress_q.close()
+        progress_q.join_thread()
 
     app = FastAPI(title="sixr-planner", version="0.1.0", lifespan=lifespan,
                   description="Task planning for 6R arms: every IK solution, DP selection, verified time laws, NC programs.")
@@ -277,6 +282,9 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         def finished(fut):   # on the pool's thread; the store's writes go to the store's thread
             def record():
                 try:
+                    if fut.cancelled():
+                        store.fail(jid, "interrupted: the service stopped before the job ran")
+                        return
                     res = fut.result()
                     if "error" in res:
                         store.fail(jid, res["error"])
