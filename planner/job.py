@@ -35,6 +35,10 @@ Vec6 = Annotated[list[float], Field(min_length=6, max_length=6)]
 ORTHO_TOL = 1e-6
 
 
+def _dot(u, v) -> float:
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
@@ -48,15 +52,19 @@ class Noa(_Model):
 
     @model_validator(mode="after")
     def _orthonormal(self):
-        vs = {"n": np.array(self.n), "o": np.array(self.o), "a": np.array(self.a)}
+        # plain floats, not numpy: three 3-vectors per waypoint, where numpy's per-call
+        # overhead made this check most of a small job's parse time
+        vs = {"n": self.n, "o": self.o, "a": self.a}
         for k, v in vs.items():
-            if abs(np.linalg.norm(v) - 1.0) > ORTHO_TOL:
-                raise ValueError(f"{k} is not a unit vector (|{k}| = {np.linalg.norm(v):.6g})")
+            nv = math.sqrt(_dot(v, v))
+            if abs(nv - 1.0) > ORTHO_TOL:
+                raise ValueError(f"{k} is not a unit vector (|{k}| = {nv:.6g})")
         for p, q in (("n", "o"), ("n", "a"), ("o", "a")):
-            d = abs(float(vs[p] @ vs[q]))
+            d = abs(_dot(vs[p], vs[q]))
             if d > ORTHO_TOL:
                 raise ValueError(f"vectors are not orthonormal (|{p}.{q}| = {d:.3g})")
-        if float(np.cross(vs["n"], vs["o"]) @ vs["a"]) < 0:
+        (n1, n2, n3), (o1, o2, o3) = self.n, self.o
+        if _dot((n2 * o3 - n3 * o2, n3 * o1 - n1 * o3, n1 * o2 - n2 * o1), self.a) < 0:
             raise ValueError("n x o = -a: a left-handed frame; expected n x o = a")
         return self
 

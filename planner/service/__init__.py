@@ -79,7 +79,12 @@ class CompareRequest(_Req):
 
 class BodyLimit:
     """ASGI middleware: 413 for a request body above ``limit`` bytes, judged by Content-Length
-    when given and by the bytes actually received otherwise (a chunked body has no length)."""
+    when given and by the bytes actually received otherwise (a chunked body has no length).
+
+    FastAPI's own ``max_body_size`` (0.168) counts the same way, but answers an oversized
+    Content-Length with a text/plain "Content Too Large" that no exception handler sees: it
+    would break the service's JSON ``{"detail"}`` error contract and not name the limit.
+    """
 
     def __init__(self, app, limit: int):
         self.app, self.limit = app, limit
