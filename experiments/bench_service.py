@@ -1,11 +1,14 @@
 """Load test of `sixr serve` and the batch speed-up, against baselines in the same run.
 
-Service: a real uvicorn process on loopback; a fixed number of synchronous `POST /v1/plan`
-requests of the paper job from a fixed number of concurrent httpx async clients: requests/s,
-p50/p99 latency, errors; baseline: `GET /v1/health` under the same load (the HTTP floor).
+Service: a real `sixr serve` process on loopback; a fixed number of synchronous `POST /v1/plan`
+requests of the paper job from a fixed number of concurrent httpx async clients (4 and 8):
+requests/s, p50/p99 latency, errors, and the CPU time per request of the service's main
+process, of its planning workers and of the load generator (from /proc: on two cores they
+compete); baseline: `GET /v1/health` under the same load (the HTTP floor).
 Batch: `sixr batch`'s run_batch of N generated jobs with 1 and 2 worker processes (speed-up).
 
-Run: ``python experiments/bench_service.py [--quick]`` (``--quick``: 20 requests, 8 jobs).
+Run: ``python experiments/bench_service.py [--quick] [--part service|batch|all]`` (``--quick``:
+20 requests, 8 jobs).
 Targets (issue 6): >= 100 plans/s with p99 < 100 ms, zero errors; batch speed-up >= 1.7x.
 """
 
@@ -36,6 +39,28 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU time of a process, s (0 when it is gone)."""
+    try:
+        f = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+
 async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, int]:
     import httpx
     lat, errors = [], 0
@@ -55,15 +80,11 @@ async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, in
     return n / wall, np.array(lat), errors
 
 
-def main(argv=None) -> int:
+def bench_service(n_req: int, concs) -> None:
     import httpx
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--quick", action="store_true")
-    a = ap.parse_args(argv)
-    n_req, conc, n_jobs = (20, 4, 8) if a.quick else (300, 8, 1000)
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}")
     job = tomllib.loads((ROOT / "jobs" / "paper_box.toml").read_text())
     port = free_port()
+    rows = []
     with tempfile.TemporaryDirectory() as d:
         proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "serve", "--port", str(port), "--data", f"{d}/data"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -75,17 +96,31 @@ def main(argv=None) -> int:
                 except httpx.HTTPError:
                     time.sleep(0.1)
             base = f"http://127.0.0.1:{port}/v1"
-            asyncio.run(load(f"{base}/plan", {"job": job}, 2, 1))   # warm
-            rows = [("GET /v1/health (baseline)",) + asyncio.run(load(f"{base}/health", None, n_req, conc)),
-                    ("POST /v1/plan paper_box",) + asyncio.run(load(f"{base}/plan", {"job": job}, n_req, conc))]
+            asyncio.run(load(f"{base}/plan", {"job": job}, 10, 2))   # warm: workers started, imports paid
+            workers = children(proc.pid)
+
+            def measured(name, url, body, conc):
+                c0, w0, s0 = cpu_s(proc.pid), sum(map(cpu_s, workers)), time.process_time()
+                rps, lat, err = asyncio.run(load(url, body, n_req, conc))
+                cpu = [(cpu_s(proc.pid) - c0) / n_req, (sum(map(cpu_s, workers)) - w0) / n_req,
+                       (time.process_time() - s0) / n_req]
+                rows.append((name, conc, rps, lat, err, cpu))
+            for conc in concs:
+                measured("GET /v1/health (baseline)", f"{base}/health", None, conc)
+                measured("POST /v1/plan paper_box", f"{base}/plan", {"job": job}, conc)
         finally:
             proc.terminate()
             proc.wait(10)
-    print(f"\n{n_req} requests, {conc} concurrent clients, loopback")
-    print(f"{'request':<28} {'req/s':>8} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7}")
-    for name, rps, lat, err in rows:
-        print(f"{name:<28} {rps:>8.1f} {np.percentile(lat, 50) * 1e3:>8.1f} {np.percentile(lat, 99) * 1e3:>8.1f} {err:>7}")
-    # batch speed-up
+    print(f"\n{n_req} requests per row, loopback; CPU ms per request: service main process / planning workers / client")
+    print(f"{'request':<28} {'clients':>7} {'req/s':>8} {'x base':>7} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7} {'CPU main/work/client':>22}")
+    base_rps = {}
+    for name, conc, rps, lat, err, cpu in rows:
+        base_rps.setdefault(conc, rps)
+        print(f"{name:<28} {conc:>7} {rps:>8.1f} {rps / base_rps[conc]:>7.3f} {np.percentile(lat, 50) * 1e3:>8.1f} "
+              f"{np.percentile(lat, 99) * 1e3:>8.1f} {err:>7} {' / '.join(f'{c * 1e3:.2f}' for c in cpu):>22}")
+
+
+def bench_batch(n_jobs: int) -> None:
     from bench_timing import grid_job
 
     from planner.batch import run_batch
@@ -106,6 +141,19 @@ def main(argv=None) -> int:
             times[w] = time.perf_counter() - t0
             assert all(r["status"] == "ok" for r in rows_b)
     print(f"\nbatch of {n_jobs} jobs: 1 worker {times[1]:.2f} s, 2 workers {times[2]:.2f} s, speed-up {times[1] / times[2]:.2f}x")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--part", choices=("service", "batch", "all"), default="all")
+    a = ap.parse_args(argv)
+    n_req, concs, n_jobs = (20, (4,), 8) if a.quick else (300, (4, 8), 1000)
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}")
+    if a.part in ("service", "all"):
+        bench_service(n_req, concs)
+    if a.part in ("batch", "all"):
+        bench_batch(n_jobs)
     print("targets: >= 100 plans/s with p99 < 100 ms and no errors; batch speed-up >= 1.7x")
     return 0
 

@@ -111,6 +111,20 @@ class BodyLimit:
         await self.app(scope, counted, send)
 
 
+class ErrorOut(BaseModel):
+    detail: str | list[dict] = Field(description="what is wrong, in the CLI's words (a list: FastAPI's own "
+                                                 "validation of the request's shape)")
+
+
+_WHY = {400: "the body is not JSON", 404: "unknown robot, job or artifact", 409: "the job is not in a state for this", 413: "body or job too large",
+        422: "invalid input (the text names the field)", 503: "work queue full (see Retry-After)",
+        504: "plan time-out"}
+
+
+def _errors(*codes: int) -> dict:
+    return {c: {"model": ErrorOut, "description": _WHY[c]} for c in codes}
+
+
 def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_bytes: int = 8 << 20,
                max_waypoints: int = 10_000, plan_timeout_s: float = 60.0):
     from fastapi import FastAPI, HTTPException
@@ -241,15 +255,15 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     def list_robots():
         return [{"name": n, "title": robot_lib.load(n).title} for n in robot_lib.names()]
 
-    @app.get(f"{API}/robots/{{name}}")
+    @app.get(f"{API}/robots/{{name}}", responses=_errors(404))
     def get_robot(name: str):
         return robot_view(_robot(name))
 
-    @app.post(f"{API}/fk")
+    @app.post(f"{API}/fk", responses=_errors(400, 404, 413, 422))
     def fk(req: FkRequest):
         return fk_view(_robot(req.robot, req.tool_mm), req.joints_deg)
 
-    @app.post(f"{API}/ik")
+    @app.post(f"{API}/ik", responses=_errors(400, 404, 413, 422))
     def ik(req: IkRequest):
         robot = _robot(req.robot, req.tool_mm)
         T = target_matrix(req.xyz_mm, noa=req.noa, rpy_deg=req.rpy_deg, quat_wxyz=req.quat_wxyz)
@@ -258,7 +272,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     def _links(jid: str) -> dict:
         return {k: f"{API}/jobs/{jid}/artifacts/{k}" for k in ARTIFACTS}
 
-    @app.post(f"{API}/plan")
+    @app.post(f"{API}/plan", responses=_errors(400, 413, 422, 503, 504))
     async def plan_sync(req: PlanRequest):
         _job(req.job)   # validate before queueing: 4xx with the CLI's text
         jid, created = store.new_id(), time.time()
@@ -272,7 +286,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
                   artifact_dir=out)
         return {"id": jid, "summary": res["summary"], "program": res["program"], "artifacts": _links(jid)}
 
-    @app.post(f"{API}/jobs", status_code=202)
+    @app.post(f"{API}/jobs", status_code=202, responses=_errors(400, 413, 422, 503))
     async def submit(req: PlanRequest):
         _job(req.job)
         body = req.model_dump()
@@ -310,7 +324,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         fut.add_done_callback(finished)
         return {"id": jid, "status": "queued", "links": {"self": f"{API}/jobs/{jid}"}}
 
-    @app.get(f"{API}/jobs/{{jid}}")
+    @app.get(f"{API}/jobs/{{jid}}", responses=_errors(404))
     def job_status(jid: str):
         d = store.get(jid)
         if d is None:
@@ -334,7 +348,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
                 _result(await _run(work.plan_job, await _db(store.request, jid), str(artifact_dir), full=True))
         render_locks.pop(jid, None)
 
-    @app.get(f"{API}/jobs/{{jid}}/artifacts/{{name}}")
+    @app.get(f"{API}/jobs/{{jid}}/artifacts/{{name}}", responses=_errors(404, 409, 422, 503, 504))
     async def artifact(jid: str, name: str):
         d = await _db(store.get, jid)
         if d is None:
@@ -351,7 +365,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
             return PlainTextResponse(path.read_text())
         return FileResponse(path, media_type=MEDIA[name], filename=fname)
 
-    @app.delete(f"{API}/jobs/{{jid}}")
+    @app.delete(f"{API}/jobs/{{jid}}", responses=_errors(404, 409))
     def delete_job(jid: str):
         d = store.get(jid)
         if d is None:
@@ -362,7 +376,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         shutil.rmtree(store.artifact_root(jid), ignore_errors=True)
         return {"id": jid, "deleted": True}
 
-    @app.post(f"{API}/compare-weights")
+    @app.post(f"{API}/compare-weights", responses=_errors(400, 413, 422, 503, 504))
     async def compare(req: CompareRequest):
         _job(req.job)
         return _result(await _run(work.compare_job, req.job, list(req.profiles)))
