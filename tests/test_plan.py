@@ -72,6 +72,33 @@ def test_a_failure_leaves_nothing(tmp_path, monkeypatch):
     assert not [x for x in tmp_path.iterdir() if x.name.startswith(".")]
 
 
+def test_durable_outputs_are_flushed_before_return(tmp_path, monkeypatch):
+    """``durable=True`` (the service) fsyncs every file, the folder and its parent (the rename)."""
+    import os
+    p = plan(load_job("experiments/jobs/paper_box.toml"))
+    synced, real_open, real_fsync = [], os.open, os.fsync
+    fds = {}
+
+    def tracking_open(path, flags, *a, **k):
+        fd = real_open(path, flags, *a, **k)
+        fds[fd] = os.fspath(path)
+        return fd
+
+    def tracking_fsync(fd):
+        synced.append(fds.get(fd))
+        return real_fsync(fd)
+    monkeypatch.setattr(os, "open", tracking_open)
+    monkeypatch.setattr(os, "fsync", tracking_fsync)
+    out = tmp_path / "job"
+    files = write_outputs(p, out, png=False, mcap=False, csv=False, durable=True)
+    names = {os.path.basename(s) for s in synced if s}
+    assert {f.name for f in files} <= names                   # each file (in the temporary folder)
+    assert str(out) in synced and str(tmp_path) in synced     # the folder's entries and the rename into place
+    synced.clear()
+    write_outputs(p, tmp_path / "fast", png=False, mcap=False, csv=False)
+    assert synced == []                                       # the CLI's default: no fsync
+
+
 @pytest.mark.parametrize("dialect", DIALECTS)
 @pytest.mark.parametrize("name", ["lai6r", "kuka_kr6_r700_sixx", "abb_irb2400", "abb_irb1200", "fanuc_r2000ib",
                                   "staubli_tx40", "puma560"])
