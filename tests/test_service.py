@@ -194,6 +194,35 @@ def _gone(pids, timeout_s: float) -> bool:
     return False
 
 
+def _many_clients_at_once(base: str, n_sync: int = 24, n_async: int = 6) -> None:
+    """Synchronous plans and asynchronous jobs from many clients at once: every request is
+    answered (200/202, or 503 when the queue is full), every accepted job ends done, and every
+    synchronous answer is the paper job's program."""
+    import asyncio
+
+    import httpx
+
+    async def run():
+        async with httpx.AsyncClient(timeout=60) as cl:
+            sync = [cl.post(f"{base}/plan", json={"job": JOB}) for _ in range(n_sync)]
+            jobs = [cl.post(f"{base}/jobs", json={"job": JOB}) for _ in range(n_async)]
+            answers = await asyncio.gather(*sync, *jobs)
+            assert all(r.status_code in (200, 202, 503) for r in answers), [r.text for r in answers]
+            ok = [r.json() for r in answers[:n_sync] if r.status_code == 200]
+            assert len({d["id"] for d in ok}) == len(ok) and len(ok) >= 8
+            assert all(d["program"] == ok[0]["program"] for d in ok)
+            ids = [r.json()["id"] for r in answers[n_sync:] if r.status_code == 202]
+            for _ in range(600):
+                states = [(await cl.get(f"{base}/jobs/{j}")).json()["status"] for j in ids]
+                if all(st in ("done", "failed") for st in states):
+                    break
+                await asyncio.sleep(0.05)
+            assert states == ["done"] * len(ids)
+            for d in ok:   # each synchronous job is stored, done
+                assert (await cl.get(f"{base}/jobs/{d['id']}")).json()["status"] == "done"
+    asyncio.run(run())
+
+
 def test_real_uvicorn_process(tmp_path):
     import httpx
     port = _free_port()
@@ -208,6 +237,7 @@ def test_real_uvicorn_process(tmp_path):
                 time.sleep(0.1)
         r = httpx.post(f"http://127.0.0.1:{port}/v1/plan", json={"job": JOB}, timeout=30)
         assert r.status_code == 200 and "MOVJ" in r.json()["program"]
+        _many_clients_at_once(f"http://127.0.0.1:{port}/v1")
         workers = _children(proc.pid)
         assert workers, "planning ran in worker processes"
     finally:
