@@ -359,3 +359,31 @@ def test_async_job_reports_progress(client):
         time.sleep(0.02)
     assert st["status"] == "done" and st["progress"] == {"stage": "done", "fraction": 1.0}
     assert any(status == "running" and stage in ("select", "timing", "program", "outputs") for status, stage in seen), seen
+
+
+def _spawned_workers(pid: int) -> list[int]:
+    """The planning workers among ``pid``'s children (not multiprocessing's resource tracker)."""
+    out = []
+    for c in _children(pid):
+        try:
+            cmd = (Path("/proc") / str(c) / "cmdline").read_bytes().replace(b"\0", b" ")
+        except OSError:
+            continue
+        if b"multiprocessing" in cmd and b"resource_tracker" not in cmd:
+            out.append(c)
+    return out
+
+
+def test_a_dead_worker_restarts_the_pool(client):
+    import os
+    import signal
+    assert client.post("/v1/plan", json={"job": JOB}).status_code == 200
+    victims = _spawned_workers(os.getpid())
+    assert victims
+    for v in victims:
+        os.kill(v, signal.SIGKILL)
+    assert _gone(victims, 10)
+    codes = [client.post("/v1/plan", json={"job": JOB}).status_code for _ in range(3)]
+    assert codes[-1] == 200 and set(codes) <= {200, 503}, codes   # at most the first sees the broken pool
+    r = client.post("/v1/jobs", json={"job": JOB})
+    assert _wait(client, r.json()["id"])["status"] == "done"
