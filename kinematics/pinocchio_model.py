@@ -139,6 +139,54 @@ def pinocchio_fk(robot, q, model=None, fid=None) -> np.ndarray:
     return np.array(data.oMf[fid].homogeneous)
 
 
+#: Colours (URDF ``rgba``) of the visual geometry: links, joint housings, the tool (flange -> TCP).
+VISUAL_COLOURS = {"sixr_link": "0.91 0.56 0.16 1", "sixr_joint": "0.25 0.27 0.3 1", "sixr_tool": "0.55 0.62 0.7 1"}
+
+#: Segments shorter than this (m) get no cylinder (a zero-length D-H offset).
+MIN_SEGMENT_M = 1e-6
+
+
+def visual_segments(chain: Chain) -> dict[str, list[tuple[np.ndarray, np.ndarray, str]]]:
+    """The straight segments drawn for each URDF link, ``{link: [(p0, p1, kind), ...]}`` with the
+    end points in that link's own frame (m) and ``kind`` ``"link"`` or ``"tool"``.
+
+    ``base_link`` runs from the base origin to joint 1; link ``i`` from its joint's origin to the
+    next joint's origin (the placement of joint ``i + 1`` in link ``i``); ``link6`` from joint 6 to the
+    flange, then the tool from the flange to the TCP. Segments shorter than :data:`MIN_SEGMENT_M`
+    are left out. The end points are therefore the successive :func:`urdf_link_frames` origins.
+    """
+    placements, T_last_tcp = joint_placements(chain)
+    zero = np.zeros(3)
+    out: dict[str, list] = {"base_link": [(zero, placements[0][:3, 3], "link")]}
+    for i in range(5):
+        out[f"link{i + 1}"] = [(zero, placements[i + 1][:3, 3], "link")]
+    T_last_flange = _tr(x=chain.a[5]) @ _rx(chain.alpha[5])
+    out["link6"] = [(zero, T_last_flange[:3, 3], "link"), (T_last_flange[:3, 3], T_last_tcp[:3, 3], "tool")]
+    return {k: [(np.array(p0, dtype=float), np.array(p1, dtype=float), kind) for p0, p1, kind in v
+                if np.linalg.norm(np.subtract(p1, p0)) > MIN_SEGMENT_M] for k, v in out.items()}
+
+
+def segment_radius(chain: Chain) -> float:
+    """Cylinder radius (m) for the drawing: 4 % of the longest D-H offset, within [15, 60] mm."""
+    longest = float(max(np.max(np.abs(chain.a)), np.max(np.abs(chain.b))))
+    return float(np.clip(0.04 * longest, 0.015, 0.06))
+
+
+def _segment_pose(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, float]:
+    """Pose of a URDF cylinder (centred, along its z) that spans ``p0 -> p1``, and its length."""
+    d = p1 - p0
+    length = float(np.linalg.norm(d))
+    z = d / length
+    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = ref - (ref @ z) * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    T[:3, 3] = (p0 + p1) / 2.0
+    return T, length
+
+
+
 def urdf(robot, *, name: str | None = None) -> str:
     """URDF text of the chain: links ``base_link``, ``link1..link6``, ``tcp``; joints ``joint1..6``.
 
@@ -146,6 +194,11 @@ def urdf(robot, *, name: str | None = None) -> str:
     URDF joint axis is ``z`` or ``-z`` so that the URDF joint value equals the controller's.
     A coupled joint (Fanuc J2/J3) cannot be expressed in URDF; it is written uncoupled (D-H
     variable) and a comment says so. Limits are the controller limits.
+
+    Visual geometry (for viewers: the browser page, Foxglove): every link carries a cylinder
+    from its own origin to the next link's origin (:func:`visual_segments`; ``link6`` also the
+    tool from the flange to the TCP) and a short housing along its joint axis. Cylinders are
+    centred on their ``<origin>``, whose z axis is the segment direction.
     """
     chain = chain_of(robot)
     robot_name = name or chain.name
@@ -154,13 +207,31 @@ def urdf(robot, *, name: str | None = None) -> str:
     lines = ['<?xml version="1.0"?>', f'<robot name="{escape(robot_name)}">']
     if not chain.is_diagonal_map:
         lines.append("  <!-- coupled joints: joint values below are D-H variables (joint_map q), not controller values -->")
-    lines.append('  <link name="base_link"/>')
+    for mat, rgba in VISUAL_COLOURS.items():
+        lines.append(f'  <material name="{mat}"><color rgba="{rgba}"/></material>')
+    segments = visual_segments(chain)
+    radius = segment_radius(chain)
 
     def origin(T):
         rpy = matrix_to_rpy(T[:3, :3])
         return (f'<origin xyz="{T[0, 3]:.12g} {T[1, 3]:.12g} {T[2, 3]:.12g}" '
                 f'rpy="{rpy[0]:.12g} {rpy[1]:.12g} {rpy[2]:.12g}"/>')
 
+    def visuals(link: str, with_axis: bool) -> list[str]:
+        out = []
+        if with_axis:   # a joint housing: a short, wider cylinder along the joint axis (the link frame's z)
+            out.append(f'    <visual name="{link}_axis">{origin(np.eye(4))}<geometry><cylinder radius="{1.35 * radius:.6g}" '
+                       f'length="{2.8 * radius:.6g}"/></geometry><material name="sixr_joint"/></visual>')
+        for k, (p0, p1, kind) in enumerate(segments[link]):
+            T, length = _segment_pose(p0, p1)
+            r = radius * (0.45 if kind == "tool" else 1.0)
+            out.append(f'    <visual name="{link}_{kind}{k}">{origin(T)}<geometry><cylinder radius="{r:.6g}" '
+                       f'length="{length:.12g}"/></geometry><material name="sixr_{kind}"/></visual>')
+        return out
+
+    lines.append('  <link name="base_link">')
+    lines += visuals("base_link", False)
+    lines.append("  </link>")
     vel = getattr(robot, "max_vel", np.full(6, 1.0))
     for i in range(6):
         link = f"link{i + 1}"
@@ -170,10 +241,7 @@ def urdf(robot, *, name: str | None = None) -> str:
             lines.append(f'    <inertial><origin xyz="{com[0]:.9g} {com[1]:.9g} {com[2]:.9g}" rpy="0 0 0"/>'
                          f'<mass value="{mass:.9g}"/><inertia ixx="{Ij[0, 0]:.9g}" ixy="{Ij[0, 1]:.9g}" '
                          f'ixz="{Ij[0, 2]:.9g}" iyy="{Ij[1, 1]:.9g}" iyz="{Ij[1, 2]:.9g}" izz="{Ij[2, 2]:.9g}"/></inertial>')
-        # simple geometry for viewers: a cylinder along the next D-H segment
-        seg = np.hypot(chain.a[i], chain.b[i + 1] if i < 5 else 0.0)
-        if seg > 1e-6:
-            lines.append(f'    <visual><geometry><cylinder radius="0.03" length="{seg:.6g}"/></geometry></visual>')
+        lines += visuals(link, True)
         lines.append("  </link>")
         parent = "base_link" if i == 0 else f"link{i}"
         sign = float(chain.joint_map[i, i]) if chain.is_diagonal_map else 1.0

@@ -91,3 +91,46 @@ def test_urdf_link_frames_equal_pinocchio_on_the_urdf(name):
         pin.framesForwardKinematics(model, data, q[k] if r.chain.is_diagonal_map else pinocchio_q(r, q[k]))
         for j, name_ in enumerate(URDF_FRAME_NAMES):
             np.testing.assert_allclose(F[k, j], data.oMf[model.getFrameId(name_)].homogeneous, atol=1e-9)
+
+
+def _rpy(r, p, y):
+    """URDF's rpy (fixed axes X, Y, Z: R = Rz(y) Ry(p) Rx(r)), written out here independently."""
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_urdf_visual_cylinders_join_the_link_origins(name):
+    """Each link's visual cylinders run from its origin to the next link's origin (link6: joint 6 ->
+    flange -> TCP), so a viewer draws the arm where the kinematics puts it (to 1e-9 m)."""
+    import xml.etree.ElementTree as ET
+
+    from kinematics.pinocchio_model import MIN_SEGMENT_M, URDF_FRAME_NAMES, urdf_link_frames
+    r = load(name)
+    root = ET.fromstring(urdf(r))
+    q = np.random.default_rng(8).uniform(r.lower, r.upper, (10, 6))
+    F = urdf_link_frames(r, q)
+    for j, link in enumerate(URDF_FRAME_NAMES[:-1]):
+        node = root.find(f"link[@name='{link}']")
+        ends = []
+        for vis in node.findall("visual"):
+            if vis.get("name").endswith("_axis"):
+                continue
+            o, cyl = vis.find("origin"), vis.find("geometry/cylinder")
+            xyz = np.array(o.get("xyz").split(), float)
+            R = _rpy(*np.array(o.get("rpy").split(), float))
+            half = R[:, 2] * float(cyl.get("length")) / 2
+            ends.append((xyz - half, xyz + half))
+        for k in range(len(q)):
+            o_here, o_next = F[k, j, :3, 3], F[k, j + 1, :3, 3]
+            world = [tuple(F[k, j, :3, :3] @ p + o_here for p in pair) for pair in ends]
+            if not world:
+                assert np.linalg.norm(o_next - o_here) <= MIN_SEGMENT_M, link
+                continue
+            np.testing.assert_allclose(world[0][0], o_here, rtol=0, atol=1e-9, err_msg=link)
+            np.testing.assert_allclose(world[-1][1], o_next, rtol=0, atol=1e-9, err_msg=link)
+            for a, b in zip(world, world[1:]):
+                np.testing.assert_allclose(a[1], b[0], rtol=0, atol=1e-9, err_msg=link)
