@@ -21,8 +21,34 @@ def fk_view(robot, joints_deg) -> dict:
             "T_base_tcp": T.tolist(), "units": {"xyz_mm": "mm", "T_base_tcp": "m (rotation dimensionless)"}}
 
 
-def ik_view(robot, T, q_ref_deg=None) -> dict:
-    """Every in-limit solution (2*pi variants included) with labels and singularity measures."""
+def _singular(sol, k, sin5, shoulder_m, elbow) -> dict:
+    return {"sin_theta5": float(sin5), "shoulder_mm": float(shoulder_m) * 1000.0, "elbow": float(elbow),
+            "wrist": bool(sol.wrist_singular[k]), "shoulder": bool(sol.shoulder_singular[k])}
+
+
+def _labels(k: int) -> dict:
+    import kinematics
+    lab = kinematics.BRANCH_LABELS[k]
+    return {"shoulder": lab.shoulder, "elbow": lab.elbow, "wrist": lab.wrist, "short": lab.short}
+
+
+def _outside(robot, q) -> list[int]:
+    """Indices of the joints of ``q`` (rad) outside the robot's limits (with LIMIT_TOL_RAD)."""
+    from kinematics.tolerances import LIMIT_TOL_RAD
+    ch = robot.chain
+    return [j for j in range(6) if not ch.lower[j] - LIMIT_TOL_RAD <= q[j] <= ch.upper[j] + LIMIT_TOL_RAD]
+
+
+def ik_view(robot, T, q_ref_deg=None, *, all_branches: bool = False) -> dict:
+    """Every in-limit solution (2*pi variants included) with labels and singularity measures.
+
+    With ``all_branches`` the answer also lists, after them, every existing branch that lies
+    outside the limits (``within_limits: false``, ``outside_limits``: the joint indices, 0-based),
+    and ``branches``: one row per existing branch in the fixed order of the paper's Table 6 (the
+    branch's own joint values, wrapped to (-180, 180] and shifted into the limits where a 2*pi
+    equivalent is; ``variants``: how many in-limit 2*pi equivalents it has), as in the paper's
+    Tables 6 and 7.
+    """
     import kinematics
     q_ref = None if q_ref_deg is None else np.radians(np.asarray(q_ref_deg, dtype=float))
     sol = kinematics.ik(robot, T, q_ref=q_ref, check=True)
@@ -36,12 +62,28 @@ def ik_view(robot, T, q_ref_deg=None) -> dict:
             "branch": k,
             "labels": {"shoulder": lab.shoulder, "elbow": lab.elbow, "wrist": lab.wrist},
             "within_limits": True,
-            "singular": {"sin_theta5": float(var.sin_theta5[i]), "shoulder_mm": float(var.shoulder_m[i]) * 1000.0,
-                         "elbow": float(var.elbow[i]), "wrist": bool(sol.wrist_singular[k]),
-                         "shoulder": bool(sol.shoulder_singular[k])},
+            "singular": _singular(sol, k, var.sin_theta5[i], var.shoulder_m[i], var.elbow[i]),
         })
-    return {"robot": robot.name, "tool_mm": tool_mm(robot), "status": sol.status_name(), "reason": sol.reason(),
-            "solutions": sols}
+    out = {"robot": robot.name, "tool_mm": tool_mm(robot), "status": sol.status_name(), "reason": sol.reason(),
+           "solutions": sols}
+    if not all_branches:
+        return out
+    counts = np.bincount(var.branch, minlength=8) if len(var) else np.zeros(8, dtype=int)
+    branches = []
+    for k in range(8):
+        if not sol.valid[k]:
+            continue
+        q = sol.q[k]
+        row = {"joints_deg": [round(float(x), 10) + 0.0 for x in np.degrees(q)], "branch": k, "labels": _labels(k),
+               "within_limits": bool(sol.within_limits[k]), "outside_limits": _outside(robot, q),
+               "variants": int(counts[k]),
+               "singular": _singular(sol, k, sol.sin_theta5[k], sol.shoulder_m[k], sol.elbow[k])}
+        branches.append(row)
+        if not row["within_limits"]:
+            sols.append({key: row[key] for key in ("joints_deg", "branch", "within_limits", "outside_limits", "singular")}
+                        | {"labels": {key: v for key, v in row["labels"].items() if key != "short"}})
+    out["branches"] = branches
+    return out
 
 
 def target_matrix(xyz_mm, *, noa=None, rpy_deg=None, quat_wxyz=None) -> np.ndarray:
@@ -65,6 +107,20 @@ def target_matrix(xyz_mm, *, noa=None, rpy_deg=None, quat_wxyz=None) -> np.ndarr
     return make_transform(R, xyz / 1000.0)
 
 
+def work_frame_matrix(work_frame: dict) -> np.ndarray:
+    """``T_base_work`` from a job's ``work_frame`` table ({xyz_mm, rpy_deg | quat_wxyz}); ValueError
+    naming the field otherwise (``work_frame.rpy_deg: ...``)."""
+    from pydantic import ValidationError
+
+    from .job import Pose, _clean_msg, _loc
+    try:
+        return Pose.model_validate(work_frame).matrix()
+    except ValidationError as exc:
+        e = exc.errors(include_url=False)[0]
+        loc = _loc(tuple(x for x in e["loc"] if not (isinstance(x, str) and x.startswith("function-"))))
+        raise ValueError(f"work_frame{'.' + loc if loc else ''}: {_clean_msg(e['msg'])}") from None
+
+
 def robot_view(robot) -> dict:
     ch = robot.chain
     return {"name": robot.name, "title": robot.title, "joint_names": list(robot.joint_names),
@@ -73,4 +129,8 @@ def robot_view(robot) -> dict:
             "limits_deg": [[math.degrees(lo), math.degrees(hi)] for lo, hi in zip(ch.lower, ch.upper)],
             "max_vel_deg_s": [math.degrees(v) for v in robot.max_vel],
             "default_tool_mm": robot.default_tool_length_m * 1000.0,
-            "home_deg": [math.degrees(v) for v in robot.home], "sources": dict(robot.sources)}
+            "home_deg": [math.degrees(v) for v in robot.home], "sources": dict(robot.sources),
+            # theta - theta_offset = joint_map @ q (controller joints); the URDF's joint values are
+            # urdf_joint_map @ q: q itself when the map is diagonal (axis +-z), else the D-H variables
+            "joint_map": ch.joint_map.tolist(),
+            "urdf_joint_map": (np.eye(6) if ch.is_diagonal_map else ch.joint_map).tolist()}

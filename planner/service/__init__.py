@@ -52,6 +52,11 @@ class IkRequest(_Req):
     rpy_deg: list[float] | None = Field(None, min_length=3, max_length=3)
     quat_wxyz: list[float] | None = Field(None, min_length=4, max_length=4)
     q_ref_deg: list[float] | None = Field(None, min_length=6, max_length=6)
+    # --- ui (issue 7): the page's configuration table
+    all_branches: bool = Field(False, description="also every branch outside the limits, and one row per branch (Tables 6, 7)")
+    work_frame: dict | None = Field(None, description="pose of the work frame in the base frame ({xyz_mm, rpy_deg | quat_wxyz},"
+                                    " as in a job); xyz_mm and the orientation are then in the work frame")
+    # --- end ui
 
 
 class PlanRequest(_Req):
@@ -75,7 +80,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     import robots as robot_lib
 
     from ..job import parse_job
-    from ..views import fk_view, ik_view, robot_view, target_matrix
+    from ..views import fk_view, ik_view, robot_view, target_matrix, work_frame_matrix
     from .store import JobStore
 
     store = JobStore(Path(data_dir))
@@ -148,7 +153,9 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     def ik(req: IkRequest):
         robot = _robot(req.robot, req.tool_mm)
         T = target_matrix(req.xyz_mm, noa=req.noa, rpy_deg=req.rpy_deg, quat_wxyz=req.quat_wxyz)
-        return ik_view(robot, T, req.q_ref_deg)
+        if req.work_frame is not None:   # ui (issue 7): waypoints are in the job's work frame
+            T = work_frame_matrix(req.work_frame) @ T
+        return ik_view(robot, T, req.q_ref_deg, all_branches=req.all_branches)
 
     def _plan_into(jid: str, req: PlanRequest, full: bool = True) -> dict:
         """Plan and write the artifacts; ``full=False`` writes the program and plan.json only (the
@@ -268,4 +275,8 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         reports = await _run(lambda: [run_selection(job, n) for n in req.profiles])
         return {"job": job.name, "rows": compare_rows(reports)}
 
+    # --- ui (issue 7): the browser page at / and its read-only endpoints (planner/service/web.py)
+    from .web import mount_web
+    mount_web(app, _robot, API)
+    # --- end ui
     return app

@@ -1,0 +1,69 @@
+"""The browser page of the service, and the small read-only endpoints it needs.
+
+:func:`mount_web` adds to an app from :func:`planner.service.create_app`:
+
+- ``GET /`` the page (``web/index.html``) and ``/web/...`` its static files (ES modules, CSS and
+  the vendored three.js / urdf-loader, see ``web/README.md``); nothing is fetched from a CDN;
+- ``GET /v1/robots/{name}/urdf?tool_mm=`` the robot's URDF (:func:`kinematics.pinocchio_model.urdf`,
+  the arm the page draws; joint values are ``urdf_joint_map @ q`` of ``GET /v1/robots/{name}``);
+- ``GET /v1/profiles`` the built-in weight profiles, ``GET /v1/dialects`` the NC dialects;
+- ``POST /v1/job-import`` a job file's text (TOML or JSON) -> the job as JSON, parsed, not validated
+  (the page shows validation errors beside the fields when it plans).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+WEB_DIR = Path(__file__).resolve().parent / "web"
+
+
+class ImportRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    text: str = Field(description="a job file's content")
+    format: Literal["toml", "json"] = "toml"
+
+
+def mount_web(app, robot_for, api: str = "/v1") -> None:
+    """Add the page and its endpoints to ``app``; ``robot_for(name, tool_mm)`` resolves a library
+    robot (404/422 as the other endpoints)."""
+    from fastapi import Query
+    from fastapi.responses import FileResponse, Response
+    from fastapi.staticfiles import StaticFiles
+
+    @app.get(f"{api}/robots/{{name}}/urdf", response_class=Response,
+             responses={200: {"content": {"application/xml": {}}, "description": "URDF text"}})
+    def robot_urdf(name: str, tool_mm: float | None = Query(None, description="tool length, mm (default: the robot's)")):
+        from kinematics.pinocchio_model import urdf
+        return Response(urdf(robot_for(name, tool_mm)), media_type="application/xml")
+
+    @app.get(f"{api}/profiles")
+    def profiles():
+        from ..weights import PROFILES
+        return [{"name": p.name, "description": p.description} for p in PROFILES.values()]
+
+    @app.get(f"{api}/dialects")
+    def dialects():
+        from ..post import DIALECTS
+        return list(DIALECTS)
+
+    @app.post(f"{api}/job-import")
+    def job_import(req: ImportRequest):
+        import json
+        import tomllib
+        try:
+            job = tomllib.loads(req.text) if req.format == "toml" else json.loads(req.text)
+        except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"import: cannot parse the {req.format.upper()} text: {exc}") from None
+        if not isinstance(job, dict):
+            raise ValueError(f"import: expected a table/object at the top level, got {type(job).__name__}")
+        return {"job": job}
+
+    @app.get("/", include_in_schema=False)
+    def index():
+        return FileResponse(WEB_DIR / "index.html", media_type="text/html")
+
+    app.mount("/web", StaticFiles(directory=WEB_DIR), name="web")

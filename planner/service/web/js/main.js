@@ -1,0 +1,300 @@
+// The page: wires the job fields, the waypoint table, the 3D view, the configuration table and
+// the plan panel together; routes every API error to the field it concerns. window.sixr is a
+// read-only view of the page's state for tests and for the curious.
+import { api, problems, target } from './api.js';
+import { ConfigTable } from './configs.js';
+import { orientationKind, WaypointTable } from './editor.js';
+import { inv, mul, poseMatrix } from './frames.js';
+import { PlanPanel } from './plan.js';
+import { View } from './scene.js';
+
+const $ = (id) => document.getElementById(id);
+const nums = (text) => { const v = text.trim().split(/[\s,]+/).filter(Boolean).map(Number); return v.some((x) => !Number.isFinite(x)) ? null : v; };
+
+const state = { robot: null, urdfText: null, extras: {}, toolTransform: null, busy: 0, ikSeq: 0, lastIk: null, ready: false };
+const view = new View($('view'));
+const table = new WaypointTable(document.querySelector('#wps tbody'), { onChange: waypointsChanged, onSelect: selectionChanged });
+const configs = new ConfigTable(document.querySelector('#cfgs tbody'), $('cfg-status'), { onPick: (b) => view.setGhost(b ? b.joints_deg : null) });
+const planPanel = new PlanPanel({ view, jointNames: () => state.robot && state.robot.joint_names });
+
+// ------------------------------------------------------------------ field errors
+function fieldError(name, msg) {
+  const slot = document.querySelector(`[data-err="${name}"]`);
+  if (!slot) return false;
+  slot.textContent = slot.textContent ? `${slot.textContent}\n${msg}` : msg;
+  return true;
+}
+
+function clearErrors(names) {
+  document.querySelectorAll('[data-err]').forEach((e) => { if (!names || names.includes(e.dataset.err)) e.textContent = ''; });
+}
+
+const TOP_FIELD = { robot: 'robot', tool: 'tool', tool_mm: 'tool', profile: 'profile', weights: 'profile', dialect: 'dialect', mode: 'mode',
+  work_frame: 'work_frame', start_deg: 'start_deg', return_home: 'return_home', name: 'name', waypoints: 'waypoints' };
+
+// Place every problem of an API error beside its field; what has no field goes to `fallback`.
+function routeError(err, fallback = 'plan', wpIndex = null) {
+  for (const { loc, msg } of problems(err.detail)) {
+    const t = target(loc);
+    if (t.wp !== null && table.showError(t.wp, t.field, `${loc}: ${msg}`)) continue;
+    if (wpIndex !== null && ['xyz_mm', 'noa', 'rpy_deg', 'quat_wxyz', 'orientation', 'q_ref_deg'].includes(t.top)) {
+      table.showError(wpIndex, t.top === 'xyz_mm' ? 'xyz' : 'orient', `${loc}: ${msg}`);
+      continue;
+    }
+    if (TOP_FIELD[t.top] && fieldError(TOP_FIELD[t.top], loc ? `${loc}: ${msg}` : msg)) continue;
+    fieldError(fallback, loc ? `${loc}: ${msg}` : msg);
+  }
+}
+
+// ------------------------------------------------------------------ the job
+function workFrame() {
+  const xyz = nums($('wf-xyz').value), rpy = nums($('wf-rpy').value);
+  return { xyz_mm: xyz, rpy_deg: rpy };
+}
+
+// The job as a job file would hold it; {job, errors} (errors: [[field, message]] found here).
+function readJob() {
+  const errors = [];
+  const job = { ...state.extras, name: $('jobname').value.trim() || 'job', robot: $('robot').value };
+  const tool = $('tool').value.trim();
+  if (state.toolTransform) job.tool = state.toolTransform;
+  else if (tool !== '') {
+    if (!Number.isFinite(Number(tool))) errors.push(['tool', 'tool.length_mm: expected a number']);
+    else job.tool = { length_mm: Number(tool) };
+  }
+  const wf = workFrame();
+  if (!wf.xyz_mm || wf.xyz_mm.length !== 3) errors.push(['work_frame', 'work_frame.xyz_mm: expected 3 numbers']);
+  if (!wf.rpy_deg || wf.rpy_deg.length !== 3) errors.push(['work_frame', 'work_frame.rpy_deg: expected 3 numbers']);
+  job.work_frame = wf;
+  const start = $('start').value.trim();
+  if (start) {
+    const q = nums(start);
+    if (!q || q.length !== 6) errors.push(['start_deg', 'start_deg: expected 6 numbers (deg), or empty for the robot home']);
+    job.start_deg = q;
+  }
+  if ($('home').checked) job.return_home = { fj: Number($('home-fj').value), pl: Number($('home-pl').value) };
+  job.waypoints = JSON.parse(JSON.stringify(table.waypoints));
+  return { job, errors };
+}
+
+function T_base_work() {
+  const wf = workFrame();
+  return wf.xyz_mm && wf.xyz_mm.length === 3 && wf.rpy_deg && wf.rpy_deg.length === 3 ? poseMatrix(wf) : null;
+}
+
+async function loadJob(job) {
+  const known = ['name', 'robot', 'tool', 'work_frame', 'start_deg', 'return_home', 'waypoints'];
+  state.extras = Object.fromEntries(Object.entries(job).filter(([k]) => !known.includes(k)));
+  $('jobname').value = job.name || 'job';
+  const wf = job.work_frame || {};
+  $('wf-xyz').value = (wf.xyz_mm || [0, 0, 0]).join(' ');
+  $('wf-rpy').value = (wf.rpy_deg || [0, 0, 0]).join(' ');
+  clearErrors();
+  if (wf.quat_wxyz) fieldError('work_frame', 'work_frame.quat_wxyz: the page edits rpy_deg; give the work frame as rpy_deg');
+  $('start').value = job.start_deg ? job.start_deg.join(' ') : '';
+  $('home').checked = !!job.return_home;
+  if (job.return_home) { $('home-fj').value = job.return_home.fj ?? 100; $('home-pl').value = job.return_home.pl ?? 10; }
+  const tool = job.tool || {};
+  state.toolTransform = tool.length_mm == null && (tool.xyz_mm || tool.rpy_deg || tool.quat_wxyz) ? tool : null;
+  $('tool').disabled = !!state.toolTransform;
+  if (state.toolTransform) fieldError('tool', 'tool: a full flange->TCP transform (kept as imported; the view draws the default tool)');
+  if (job.profile) ensureProfile(job.profile);
+  for (const p of Object.keys(job.weights || {})) ensureProfile(p);
+  if (job.profile) $('profile').value = job.profile;
+  $('robot').value = job.robot;
+  if ($('robot').value !== job.robot) { fieldError('robot', `robot: ${JSON.stringify(job.robot)} is not in the library`); return; }
+  $('tool').value = tool.length_mm ?? '';
+  table.load(job.waypoints || []);
+  await robotChanged({ keepTool: true });
+}
+
+function ensureProfile(name) {
+  if (![...$('profile').options].some((o) => o.value === name)) $('profile').append(new Option(name, name));
+}
+
+// ------------------------------------------------------------------ robot and view
+function busy(delta) { state.busy += delta; $('status').textContent = state.busy ? 'working…' : ''; }
+
+async function robotChanged({ keepTool = false } = {}) {
+  const name = $('robot').value;
+  clearErrors(['robot', 'tool']);
+  busy(1);
+  try {
+    state.robot = await api.robot(name);
+    if (!keepTool) $('tool').value = state.robot.default_tool_mm;
+    await reloadUrdf();
+  } catch (e) {
+    routeError(e, 'robot');
+  } finally { busy(-1); }
+  planPanel.clear();
+}
+
+async function reloadUrdf() {
+  const tool = $('tool').value.trim();
+  state.urdfText = await api.urdf(state.robot.name, tool === '' || state.toolTransform ? null : Number(tool));
+  const reach = state.robot.dh.reduce((s, r) => s + Math.abs(r.a_mm) + Math.abs(r.b_mm), 0) / 1000;
+  view.setRobot(state.urdfText, state.robot.urdf_joint_map, reach);
+  const start = nums($('start').value);
+  view.setArm(start && start.length === 6 ? start : state.robot.home_deg);
+  updateTargets();
+  refreshIk();
+}
+
+function updateTargets() {
+  const Tw = T_base_work();
+  const Ts = table.waypoints.map((wp) => {
+    if (!Tw || !wp.xyz_mm || wp.xyz_mm.some((v) => !Number.isFinite(v))) return null;
+    try {
+      const p = orientationKind(wp) === 'approach' ? { xyz_mm: wp.xyz_mm } : wp;
+      return mul(Tw, poseMatrix(p));
+    } catch { return null; }
+  });
+  view.setTargets(Ts, table.selected);
+}
+
+function waypointsChanged(i, { fromGizmo = false } = {}) {
+  table.clearErrors();
+  clearErrors(['waypoints', 'plan']);
+  if (!fromGizmo) updateTargets();
+  if (i === null || i === table.selected) refreshIk();
+}
+
+function selectionChanged() {
+  updateTargets();
+  refreshIk();
+}
+
+view.onGizmo = (i, matrixWorld) => {
+  const Tw = T_base_work();
+  if (!Tw) return;
+  const e = matrixWorld.elements;
+  const T = [0, 1, 2, 3].map((r) => [0, 1, 2, 3].map((c) => e[c * 4 + r]));
+  const Tl = mul(inv(Tw), T);
+  const rotate = view.gizmo.mode === 'rotate';
+  table.setPose(i, [0, 1, 2].map((k) => Tl[k][3] * 1000), rotate ? [0, 1, 2].map((r) => Tl[r].slice(0, 3)) : null);
+};
+
+// ------------------------------------------------------------------ IK of the selected waypoint
+let ikTimer = null;
+function refreshIk() {
+  clearTimeout(ikTimer);
+  ikTimer = setTimeout(runIk, 120);
+}
+
+async function runIk() {
+  const i = table.selected;
+  const wp = table.waypoints[i];
+  const seq = ++state.ikSeq;
+  view.setGhost(null);
+  if (!wp || !state.robot) { configs.clear(); return; }
+  $('cfg-title').textContent = `waypoint ${i + 1}${wp.name ? ` (${wp.name})` : ''}`;
+  const kind = orientationKind(wp);
+  if (kind === 'approach') { configs.clear('approach-only target: the planner samples the rotation about the tool axis'); return; }
+  const { job } = readJob();
+  const body = { robot: job.robot, xyz_mm: wp.xyz_mm, all_branches: true, work_frame: job.work_frame };
+  if (job.tool && job.tool.length_mm != null) body.tool_mm = job.tool.length_mm;
+  body[kind] = kind === 'noa' ? [...wp.noa.n, ...wp.noa.o, ...wp.noa.a] : wp[kind];
+  busy(1);
+  try {
+    const ans = await api.ik(body);
+    if (seq !== state.ikSeq) return;
+    state.lastIk = { index: i, answer: ans };
+    configs.show(ans);
+  } catch (e) {
+    if (seq !== state.ikSeq) return;
+    state.lastIk = { index: i, error: e.detail };
+    configs.clear('no configurations: see the marked field');
+    routeError(e, 'waypoints', i);
+  } finally { busy(-1); }
+}
+
+// ------------------------------------------------------------------ plan
+async function plan() {
+  clearErrors();
+  table.clearErrors();
+  const { job, errors } = readJob();
+  if (errors.length) { errors.forEach(([f, m]) => fieldError(f, m)); return; }
+  busy(1);
+  $('plan').disabled = true;
+  try {
+    await planPanel.plan(job, { dialect: $('dialect').value, profile: $('profile').value || null, mode: $('mode').value });
+    $('status').dataset.planned = '1';
+  } catch (e) {
+    if (e.detail !== undefined) routeError(e, 'plan'); else fieldError('plan', String(e));
+    $('status').dataset.planned = '0';
+  } finally { busy(-1); $('plan').disabled = false; }
+}
+
+// ------------------------------------------------------------------ import / export
+async function importJob() {
+  clearErrors(['import']);
+  let text = $('import-text').value;
+  const file = $('import-file').files[0];
+  if (!text.trim() && file) text = await file.text();
+  const format = text.trim().startsWith('{') ? 'json' : 'toml';
+  try {
+    const { job } = await api.importJob(text, format);
+    await loadJob(job);
+    $('import-box').hidden = true;
+  } catch (e) { routeError(e, 'import'); }
+}
+
+function exportJob() {
+  const { job } = readJob();
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([JSON.stringify(job, null, 2)], { type: 'application/json' }));
+  a.download = `${job.name}.json`;
+  a.click();
+  URL.revokeObjectURL(a.href);
+}
+
+// ------------------------------------------------------------------ boot
+async function boot() {
+  const [robots, profiles, dialects] = await Promise.all([api.robots(), api.profiles(), api.dialects()]);
+  robots.forEach((r) => $('robot').append(new Option(`${r.name} — ${r.title}`, r.name)));
+  $('profile').append(new Option("job's (or paper)", ''));
+  profiles.forEach((p) => { const o = new Option(p.name, p.name); o.title = p.description; $('profile').append(o); });
+  dialects.forEach((d) => $('dialect').append(new Option(d, d)));
+  $('robot').value = 'lai6r';
+  $('robot').addEventListener('change', () => robotChanged());
+  $('tool').addEventListener('change', async () => { clearErrors(['tool']); busy(1); try { await reloadUrdf(); } catch (e) { routeError(e, 'tool'); } finally { busy(-1); } });
+  for (const id of ['wf-xyz', 'wf-rpy']) $(id).addEventListener('change', () => { clearErrors(['work_frame']); if (!T_base_work()) fieldError('work_frame', 'work_frame: expected 3 numbers in each field'); updateTargets(); refreshIk(); });
+  $('start').addEventListener('change', () => { const q = nums($('start').value); if (q && q.length === 6) view.setArm(q); });
+  $('plan').addEventListener('click', plan);
+  $('wp-add').addEventListener('click', () => table.add());
+  $('import-open').addEventListener('click', () => { $('import-box').hidden = !$('import-box').hidden; });
+  $('import-go').addEventListener('click', importJob);
+  $('export').addEventListener('click', exportJob);
+  $('ghost-off').addEventListener('click', () => configs.pick(null));
+  for (const mode of ['move', 'rotate']) {
+    $(`gz-${mode}`).addEventListener('click', () => {
+      view.setGizmoMode(mode === 'move' ? 'translate' : 'rotate');
+      $('gz-move').classList.toggle('on', mode === 'move');
+      $('gz-rotate').classList.toggle('on', mode === 'rotate');
+    });
+  }
+  // a first job: one waypoint at the home pose of the default robot
+  const robot = await api.robot('lai6r');
+  const home = await api.fk({ robot: 'lai6r', tool_mm: robot.default_tool_mm, joints_deg: robot.home_deg });
+  const r6 = (v) => +v.toFixed(6);
+  await loadJob({ name: 'job', robot: 'lai6r', tool: { length_mm: robot.default_tool_mm },
+    waypoints: [{ xyz_mm: home.xyz_mm.map(r6), noa: { n: home.noa.n.map(r6), o: home.noa.o.map(r6), a: home.noa.a.map(r6) }, motion: 'movj', fj: 50, pl: 10 }] });
+  state.ready = true;
+  document.body.dataset.ready = '1';
+}
+
+// ------------------------------------------------------------------ read-only test hook
+const copy = (x) => (x == null ? x : JSON.parse(JSON.stringify(x)));
+window.sixr = Object.freeze({
+  state: () => ({
+    ready: state.ready, busy: state.busy, robot: state.robot && state.robot.name, job: readJob().job,
+    selected: table.selected, ik: copy(state.lastIk), configRows: copy(configs.rows), picked: configs.picked,
+    ghost: { visible: !!(view.ghost && view.ghost.visible), joints_deg: copy(view.ghostDeg), tcp_m: view.ghost && view.ghost.visible ? view.tcpOf(view.ghost) : null },
+    arm: { joints_deg: copy(view.armDeg), tcp_m: view.tcpOf(view.arm) },
+    time: planPanel.time, duration: planPanel.traj ? planPanel.traj.duration : null, planned: !!planPanel.result,
+  }),
+  fkProbe: (qDeg) => view.fkProbe(qDeg),   // T_base_tcp of the drawn URDF model (m), a separate instance
+  gizmoHandle: () => view.gizmoHandle(),   // screen points to drag the gizmo's x arrow with a mouse
+});
+
+boot().catch((e) => { fieldError('plan', `the page could not start: ${e.message}`); });

@@ -1,0 +1,92 @@
+// Planning: POST /v1/plan with the edited job, the NC program panel and downloads, and the
+// playback of the planned trajectory (time slider, play, joint plot) from its CSV artifact.
+import { api } from './api.js';
+import { drawJointPlot, parseTrajectoryCsv, sample } from './trajectory.js';
+
+const $ = (id) => document.getElementById(id);
+
+export class PlanPanel {
+  constructor({ view, jointNames }) {
+    this.view = view;
+    this.jointNames = jointNames;
+    this.result = null;
+    this.traj = null;
+    this.time = 0;
+    this.playing = false;
+    $('time').addEventListener('input', () => this.seek(Number($('time').value)));
+    $('play').addEventListener('click', () => (this.playing ? this.stop() : this.play()));
+    new ResizeObserver(() => this.drawPlot()).observe($('plot'));
+  }
+
+  clear() {
+    this.stop();
+    this.result = this.traj = null;
+    $('nc').textContent = '';
+    $('nc-info').textContent = '';
+    $('warnings').textContent = '';
+    for (const k of ['program', 'mcap', 'csv', 'plot']) { const a = $(`dl-${k}`); a.classList.add('disabled'); a.removeAttribute('href'); }
+    $('time').disabled = $('play').disabled = true;
+    $('time-label').textContent = 't = –';
+    this.view.setPath(null);
+    this.drawPlot();
+  }
+
+  // Plan the job; returns the answer (throws ApiError with the service's message).
+  async plan(job, { dialect, profile, mode }) {
+    this.clear();
+    const res = await api.plan({ job, dialect, profile, mode });
+    this.result = res;
+    const s = res.summary;
+    $('nc').textContent = res.program;
+    $('nc-info').textContent = `${s.dialect}, ${s.waypoints} waypoints, cycle ${s.cycle_time_s.toFixed(3)} s (${s.mode}, profile ${s.profile}); labels ${s.labels.join(' ')}`;
+    $('warnings').textContent = s.warnings.length ? `warnings:\n${s.warnings.join('\n')}` : '';
+    const names = { program: s.program_file, mcap: 'trajectory.mcap', csv: 'trajectory.csv', plot: 'joints.png' };
+    for (const k of Object.keys(names)) {
+      const a = $(`dl-${k}`);
+      a.href = res.artifacts[k];
+      a.setAttribute('download', `${s.job}_${names[k]}`);
+      a.classList.remove('disabled');
+    }
+    this.traj = parseTrajectoryCsv(await api.text(res.artifacts.csv));
+    this.view.setPath(this.traj.xyz);
+    const slider = $('time');
+    slider.max = String(this.traj.duration);
+    slider.step = String(this.traj.duration / 1000);
+    slider.disabled = $('play').disabled = false;
+    this.seek(0);
+    return res;
+  }
+
+  seek(t) {
+    if (!this.traj) return;
+    this.time = Math.max(0, Math.min(t, this.traj.duration));
+    $('time').value = String(this.time);
+    const q = sample(this.traj, this.time);
+    this.view.setArm(q);
+    $('time-label').textContent = `t = ${this.time.toFixed(3)} s / ${this.traj.duration.toFixed(3)} s`;
+    this.drawPlot();
+  }
+
+  play() {
+    if (!this.traj) return;
+    this.playing = true;
+    $('play').textContent = '⏸';
+    if (this.time >= this.traj.duration) this.time = 0;
+    let last = performance.now();
+    const step = (now) => {
+      if (!this.playing) return;
+      this.seek(this.time + (now - last) / 1000);
+      last = now;
+      if (this.time >= this.traj.duration) { this.stop(); return; }
+      requestAnimationFrame(step);
+    };
+    requestAnimationFrame(step);
+  }
+
+  stop() {
+    this.playing = false;
+    $('play').textContent = '▶';
+  }
+
+  drawPlot() { drawJointPlot($('plot'), this.traj, this.time, this.jointNames()); }
+}

@@ -1,0 +1,226 @@
+// The 3D view: the robot from its URDF (urdf-loader), a ghost arm, base and tool frames in
+// distinct colours (paper Fig. 24), a floor grid, the targets with a drag gizmo, the TCP path.
+// The scene is the robot base frame, in metres, z up.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { TransformControls } from 'three/addons/controls/TransformControls.js';
+import URDFLoader from 'urdf-loader';
+
+THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
+const D2R = Math.PI / 180;
+export const BASE_COLOURS = [0xe53935, 0x43a047, 0x1e63d6];   // x y z
+export const TOOL_COLOURS = [0xff8f00, 0x8e24aa, 0x00acc1];   // n o a
+
+function triad(length, colours, radius) {
+  const g = new THREE.Group();
+  const dirs = [new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 1, 0), new THREE.Vector3(0, 0, 1)];
+  dirs.forEach((d, i) => {
+    const mat = new THREE.MeshBasicMaterial({ color: colours[i], depthTest: false, transparent: true });
+    const shaft = new THREE.Mesh(new THREE.CylinderGeometry(radius, radius, length * 0.8, 8), mat);
+    const head = new THREE.Mesh(new THREE.ConeGeometry(radius * 2.6, length * 0.2, 12), mat);
+    shaft.position.y = length * 0.4;
+    head.position.y = length * 0.9;
+    const arm = new THREE.Group();
+    arm.add(shaft, head);
+    arm.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), d);   // cylinders are along +y
+    arm.renderOrder = 10;
+    shaft.renderOrder = head.renderOrder = 10;
+    g.add(arm);
+  });
+  return g;
+}
+
+function label(text, colour = '#1d2228') {
+  const c = document.createElement('canvas');
+  c.width = 64; c.height = 32;
+  const ctx = c.getContext('2d');
+  ctx.font = 'bold 22px sans-serif';
+  ctx.fillStyle = colour;
+  ctx.textAlign = 'center';
+  ctx.fillText(text, 32, 24);
+  const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false }));
+  s.scale.set(0.08, 0.04, 1);
+  s.renderOrder = 11;
+  return s;
+}
+
+function matrix4(T) {   // row-major 4x4 (nested) -> THREE.Matrix4
+  const m = new THREE.Matrix4();
+  m.set(...T[0], ...T[1], ...T[2], ...T[3]);
+  return m;
+}
+
+export class View {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio);
+    container.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0xe9edf2);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
+    this.camera.position.set(1.9, -1.6, 1.4);
+    this.orbit = new OrbitControls(this.camera, this.renderer.domElement);
+    this.orbit.target.set(0.2, 0, 0.5);
+    this.orbit.addEventListener('change', () => this.render());
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(2, -3, 4);
+    this.scene.add(sun);
+    const grid = new THREE.GridHelper(4, 40, 0x8895a5, 0xc5ccd6);
+    grid.rotation.x = Math.PI / 2;   // the XY plane (z up)
+    this.scene.add(grid);
+    this.baseFrame = triad(0.3, BASE_COLOURS, 0.006);
+    this.scene.add(this.baseFrame);
+    this.targets = new THREE.Group();
+    this.scene.add(this.targets);
+    this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
+    this.gizmo.setSize(0.8);
+    this.gizmo.addEventListener('dragging-changed', (e) => { this.orbit.enabled = !e.value; });
+    this.gizmo.addEventListener('change', () => this.render());
+    this.gizmo.addEventListener('objectChange', () => this.onGizmo && this.onGizmo(this.gizmo.object.userData.index, this.gizmo.object.matrixWorld));
+    this.scene.add(this.gizmo.getHelper());
+    this.path = null;
+    this.arm = this.ghost = this.probe = null;
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  resize() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    if (!w || !h) return;
+    this.renderer.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.render();
+  }
+
+  render() {
+    if (this._pending) return;
+    this._pending = true;
+    requestAnimationFrame(() => { this._pending = false; this.renderer.render(this.scene, this.camera); });
+  }
+
+  // The robot: urdfText from GET /v1/robots/{name}/urdf; urdfJointMap (6x6) maps controller
+  // joints to URDF joint values; reach_m sizes the frames and the camera.
+  setRobot(urdfText, urdfJointMap, reach_m) {
+    for (const r of [this.arm, this.ghost]) if (r) this.scene.remove(r);
+    const loader = new URDFLoader();
+    this.jointMap = urdfJointMap;
+    this.arm = loader.parse(urdfText);
+    this.ghost = loader.parse(urdfText);
+    this.probe = loader.parse(urdfText);   // never drawn: fkProbe()
+    this.ghost.traverse((o) => {
+      if (o.isMesh) {
+        o.material = new THREE.MeshPhongMaterial({ color: 0x4f8ef7, transparent: true, opacity: 0.35, depthWrite: false });
+      }
+    });
+    this.ghost.visible = false;
+    this.ghostDeg = null;
+    const s = Math.max(0.4, reach_m);
+    this.frameScale = s;
+    if (this.toolFrame) this.toolFrame.removeFromParent();
+    this.toolFrame = triad(0.12 * s, TOOL_COLOURS, 0.004 * s);
+    this.arm.links.tcp.add(this.toolFrame);
+    this.baseFrame.scale.setScalar(s);
+    this.scene.add(this.arm, this.ghost);
+    this.camera.position.set(1.5 * s, -1.25 * s, 1.05 * s);
+    this.orbit.target.set(0.25 * s, 0, 0.4 * s);
+    this.orbit.update();
+    this.render();
+  }
+
+  urdfValues(qDeg) {
+    return this.jointMap.map((row) => row.reduce((acc, m, j) => acc + m * qDeg[j] * D2R, 0));
+  }
+
+  _pose(robot, qDeg) {
+    const v = this.urdfValues(qDeg);
+    v.forEach((x, i) => robot.setJointValue(`joint${i + 1}`, x));
+    robot.updateMatrixWorld(true);
+  }
+
+  setArm(qDeg) {
+    if (!this.arm) return;
+    this.armDeg = [...qDeg];
+    this._pose(this.arm, qDeg);
+    this.render();
+  }
+
+  setGhost(qDeg) {
+    if (!this.ghost) return;
+    this.ghostDeg = qDeg ? [...qDeg] : null;
+    this.ghost.visible = !!qDeg;
+    if (qDeg) this._pose(this.ghost, qDeg);
+    this.render();
+  }
+
+  // T_base_tcp (row-major, metres) of the URDF model for controller joints qDeg (test hook).
+  fkProbe(qDeg) {
+    this._pose(this.probe, qDeg);
+    const e = this.probe.links.tcp.matrixWorld.elements;   // column-major
+    return [0, 1, 2, 3].map((i) => [0, 1, 2, 3].map((j) => e[j * 4 + i]));
+  }
+
+  tcpOf(robot) {
+    if (!robot) return null;
+    robot.updateMatrixWorld(true);
+    const p = new THREE.Vector3();
+    robot.links.tcp.getWorldPosition(p);
+    return [p.x, p.y, p.z];
+  }
+
+  // Targets: base-frame 4x4 (row-major, m) per waypoint; the gizmo sits on `selected`.
+  setTargets(Ts, selected) {
+    this.targets.clear();
+    const s = this.frameScale || 1;
+    Ts.forEach((T, i) => {
+      const g = new THREE.Group();
+      if (T) {
+        g.matrixAutoUpdate = true;
+        matrix4(T).decompose(g.position, g.quaternion, g.scale);
+        g.add(triad(0.07 * s, TOOL_COLOURS, 0.0025 * s));
+        const dot = new THREE.Mesh(new THREE.SphereGeometry(0.008 * s, 12, 8),
+          new THREE.MeshBasicMaterial({ color: i === selected ? 0xffb300 : 0x37474f, depthTest: false }));
+        dot.renderOrder = 12;
+        g.add(dot);
+        const l = label(String(i + 1), i === selected ? '#c77800' : '#1d2228');
+        l.position.set(0, 0, 0.035 * s);
+        g.add(l);
+      }
+      g.userData.index = i;
+      g.visible = !!T;
+      this.targets.add(g);
+    });
+    const sel = this.targets.children[selected];
+    if (sel && sel.visible) this.gizmo.attach(sel); else this.gizmo.detach();
+    this.render();
+  }
+
+  setGizmoMode(mode) { this.gizmo.setMode(mode); this.gizmo.setSpace(mode === 'rotate' ? 'local' : 'world'); this.render(); }
+
+  // The planned TCP path (base frame, mm), drawn as a line.
+  setPath(xyzMm) {
+    if (this.path) { this.scene.remove(this.path); this.path.geometry.dispose(); this.path = null; }
+    if (!xyzMm || !xyzMm.length) { this.render(); return; }
+    const g = new THREE.BufferGeometry().setFromPoints(xyzMm.map((p) => new THREE.Vector3(p[0] / 1000, p[1] / 1000, p[2] / 1000)));
+    this.path = new THREE.Line(g, new THREE.LineBasicMaterial({ color: 0xd81b60 }));
+    this.scene.add(this.path);
+    this.render();
+  }
+}
+
+// Screen points (CSS px, page coordinates) of the gizmo's centre and of a point on its x arrow
+// (TransformControls' picker spans 0..0.6 handle units along x; a unit is factor * size / 4).
+View.prototype.gizmoHandle = function gizmoHandle() {
+  const obj = this.gizmo.object;
+  if (!obj) return null;
+  const p = new THREE.Vector3();
+  obj.getWorldPosition(p);
+  const cam = this.camera;
+  const factor = p.distanceTo(cam.position) * Math.min(1.9 * Math.tan(Math.PI * cam.fov / 360) / cam.zoom, 7);
+  const unit = factor * this.gizmo.size / 4;
+  const rect = this.renderer.domElement.getBoundingClientRect();
+  const toScreen = (v) => { const s = v.clone().project(cam); return [rect.left + (s.x + 1) / 2 * rect.width, rect.top + (1 - s.y) / 2 * rect.height]; };
+  return { centre: toScreen(p), xArrow: toScreen(p.clone().add(new THREE.Vector3(0.45 * unit, 0, 0))), xAxisEnd: toScreen(p.clone().add(new THREE.Vector3(0.1, 0, 0))) };
+};
