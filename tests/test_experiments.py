@@ -54,8 +54,20 @@ def test_bench_service_quick():
     assert "POST /v1/plan paper_box" in res.stdout and "speed-up" in res.stdout
 
 
+def test_screenshots(tmp_path):
+    import pytest
+    from pathlib import Path as _P
+    if not _P("/usr/bin/chromium").exists() and __import__("os").environ.get("SIXR_REQUIRE_BROWSER") != "1":
+        pytest.skip("/usr/bin/chromium is missing (apt-get install chromium)")
+    res = run("screenshots.py", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stdout + res.stderr
+    for name in ("arm_targets.png", "configurations.png", "plan.png"):
+        data = (tmp_path / name).read_bytes()
+        assert data[:4] == b"\x89PNG" and 20_000 < len(data) <= 300_000, (name, len(data))
+
+
 def test_every_experiment_script_is_exercised():
     scripts = {p.name for p in EXP.glob("*.py")} - {"paper_data.py"}
     tested = {"reproduce_paper.py", "bench_kinematics.py", "compare_weights.py", "bench_select.py", "bench_timing.py",
-              "bench_plan.py", "bench_service.py"}
+              "bench_plan.py", "bench_service.py", "screenshots.py"}
     assert scripts <= tested, f"untested experiment scripts: {sorted(scripts - tested)}"

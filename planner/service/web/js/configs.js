@@ -4,7 +4,7 @@
 // Clicking a row shows that posture as the ghost arm.
 
 const SHORT = { up: 'U', down: 'D', left: 'L', right: 'R', noflip: 'N', flip: 'F' };
-const f3 = (v) => (Math.abs(v) < 5e-6 ? 0 : v).toFixed(5);
+const f3 = (v) => (Math.abs(v) < 5e-6 ? 0 : v).toFixed(4);
 
 export class ConfigTable {
   constructor(tbody, statusEl, { onPick }) {

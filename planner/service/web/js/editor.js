@@ -37,6 +37,15 @@ export class WaypointTable {
     this.onSelect = onSelect;
     this.waypoints = [];
     this.selected = 0;
+    this.local = new WeakMap();   // waypoint -> {field: message} for cells that do not parse (kept until fixed)
+  }
+
+  // Cells whose text does not parse: [[index, field, message]]. Their waypoint keeps its last good value,
+  // so a plan must not start while there are any.
+  localErrors() {
+    const out = [];
+    this.waypoints.forEach((wp, i) => Object.entries(this.local.get(wp) || {}).forEach(([f, m]) => out.push([i, f, m])));
+    return out;
   }
 
   load(waypoints) {
@@ -91,22 +100,24 @@ export class WaypointTable {
     this.onChange(i, { fromGizmo: true });
   }
 
-  clearErrors() {
+  clearErrors() {   // the API's messages; those of cells that do not parse stay
     this.tbody.querySelectorAll('.err').forEach((e) => { e.textContent = ''; });
     this.tbody.querySelectorAll('.invalid').forEach((e) => e.classList.remove('invalid'));
+    for (const [i, f, m] of this.localErrors()) this.showError(i, f, m);
   }
 
   // Put a message beside waypoint i's field ('xyz', 'orient', 'motion', 'fj', 'pl', 'name', 'row').
   showError(i, field, msg) {
     const row = this.tbody.querySelector(`tr[data-wp="${i}"]`);
     if (!row) return false;
-    const slot = row.querySelector(`.err[data-f="${field}"]`) || row.querySelector('.err[data-f="row"]');
+    const slot = row.querySelector(`.err[data-e="${field}"]`) || row.querySelector('.err[data-e="row"]');
     slot.textContent = slot.textContent ? `${slot.textContent}\n${msg}` : msg;
     slot.parentElement.querySelectorAll('input, select').forEach((x) => x.classList.add('invalid'));
     return true;
   }
 
-  render() {
+  render() {   // every cell shows its model value again: nothing pending
+    this.local = new WeakMap();
     this.tbody.replaceChildren();
     this.waypoints.forEach((_, i) => this.tbody.append(this.buildRow(i)));
     this.select(this.selected);
@@ -114,6 +125,7 @@ export class WaypointTable {
 
   renderRow(i) {
     const old = this.tbody.querySelector(`tr[data-wp="${i}"]`);
+    this.local.delete(this.waypoints[i]);
     const row = this.buildRow(i);
     row.classList.toggle('sel', i === this.selected);
     old.replaceWith(row);
@@ -122,9 +134,12 @@ export class WaypointTable {
   buildRow(i) {
     const wp = this.waypoints[i];
     const changed = () => { this.onChange(i); };
-    const err = (f) => el('span', { class: 'err', 'data-f': f });
+    const err = (f) => el('span', { class: 'err', 'data-e': f });
     const fail = (cell, msg) => {
       const slot = cell.querySelector('.err');
+      const bad = { ...(this.local.get(wp) || {}) };
+      if (msg) bad[slot.dataset.e] = msg; else delete bad[slot.dataset.e];
+      this.local.set(wp, bad);
       slot.textContent = msg;
       cell.querySelectorAll('input').forEach((x) => x.classList.toggle('invalid', !!msg));
     };

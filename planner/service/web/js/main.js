@@ -157,6 +157,7 @@ function waypointsChanged(i, { fromGizmo = false } = {}) {
   clearErrors(['waypoints', 'plan']);
   if (!fromGizmo) updateTargets();
   if (i === null || i === table.selected) refreshIk();
+  planPanel.markStale();
 }
 
 function selectionChanged() {
@@ -178,10 +179,15 @@ view.onGizmo = (i, matrixWorld) => {
 let ikTimer = null;
 function refreshIk() {
   clearTimeout(ikTimer);
+  state.ikPending = true;
   ikTimer = setTimeout(runIk, 120);
 }
 
 async function runIk() {
+  try { await ikOnce(); } finally { state.ikPending = false; }
+}
+
+async function ikOnce() {
   const i = table.selected;
   const wp = table.waypoints[i];
   const seq = ++state.ikSeq;
@@ -213,7 +219,13 @@ async function plan() {
   clearErrors();
   table.clearErrors();
   const { job, errors } = readJob();
-  if (errors.length) { errors.forEach(([f, m]) => fieldError(f, m)); return; }
+  const cells = table.localErrors();
+  planPanel.clear();   // a program on screen is always the one of the job on screen
+  if (errors.length || cells.length) {
+    errors.forEach(([f, m]) => fieldError(f, m));
+    if (cells.length) fieldError('waypoints', `${cells.length} waypoint field(s) do not parse: fix the marked cells first`);
+    return;
+  }
   busy(1);
   $('plan').disabled = true;
   try {
@@ -287,7 +299,7 @@ async function boot() {
 const copy = (x) => (x == null ? x : JSON.parse(JSON.stringify(x)));
 window.sixr = Object.freeze({
   state: () => ({
-    ready: state.ready, busy: state.busy, robot: state.robot && state.robot.name, job: readJob().job,
+    ready: state.ready, busy: state.busy + (state.ikPending ? 1 : 0), robot: state.robot && state.robot.name, job: readJob().job,
     selected: table.selected, ik: copy(state.lastIk), configRows: copy(configs.rows), picked: configs.picked,
     ghost: { visible: !!(view.ghost && view.ghost.visible), joints_deg: copy(view.ghostDeg), tcp_m: view.ghost && view.ghost.visible ? view.tcpOf(view.ghost) : null },
     arm: { joints_deg: copy(view.armDeg), tcp_m: view.tcpOf(view.arm) },

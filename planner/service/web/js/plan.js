@@ -57,6 +57,13 @@ export class PlanPanel {
     return res;
   }
 
+  // The job was edited after this plan: say so beside the program (plan again to refresh it).
+  markStale() {
+    if (this.result && !$('nc-info').textContent.startsWith('STALE')) {
+      $('nc-info').textContent = `STALE (the job changed since this plan; plan again) — ${$('nc-info').textContent}`;
+    }
+  }
+
   seek(t) {
     if (!this.traj) return;
     this.time = Math.max(0, Math.min(t, this.traj.duration));

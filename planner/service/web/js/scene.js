@@ -110,6 +110,9 @@ export class View {
     this.arm = loader.parse(urdfText);
     this.ghost = loader.parse(urdfText);
     this.probe = loader.parse(urdfText);   // never drawn: fkProbe()
+    // The planner checks the limits; the drawing must show exactly the joints it is given (and
+    // on coupled robots the URDF values are D-H variables, which the controller limits do not bound).
+    for (const r of [this.arm, this.ghost, this.probe]) Object.values(r.joints).forEach((j) => { j.ignoreLimits = true; });
     this.ghost.traverse((o) => {
       if (o.isMesh) {
         o.material = new THREE.MeshPhongMaterial({ color: 0x4f8ef7, transparent: true, opacity: 0.35, depthWrite: false });
@@ -124,8 +127,8 @@ export class View {
     this.arm.links.tcp.add(this.toolFrame);
     this.baseFrame.scale.setScalar(s);
     this.scene.add(this.arm, this.ghost);
-    this.camera.position.set(1.5 * s, -1.25 * s, 1.05 * s);
-    this.orbit.target.set(0.25 * s, 0, 0.4 * s);
+    this.camera.position.set(1.05 * s, -0.9 * s, 0.78 * s);
+    this.orbit.target.set(0.16 * s, 0, 0.36 * s);
     this.orbit.update();
     this.render();
   }

@@ -1,0 +1,238 @@
+"""The browser page end to end: Playwright drives Debian's Chromium (headless) against a real
+``sixr serve`` process. One server, browser and page for the module (about a minute in all).
+
+Skipped, with the reason, when /usr/bin/chromium or playwright is missing, unless
+SIXR_REQUIRE_BROWSER=1 (what .ci/run sets): then they fail.
+"""
+
+import io
+import os
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import paper_data as P
+import screenshots as shots
+
+ROOT = Path(__file__).resolve().parent.parent
+JOB = tomllib.loads((ROOT / "experiments/jobs/paper_box.toml").read_text())
+NOA = [0, 0, 1, 0, -1, 0, 1, 0, 0]
+
+
+def _missing() -> str | None:
+    if not Path(shots.CHROMIUM).exists():
+        return f"{shots.CHROMIUM} is missing (apt-get install chromium)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "the playwright package is missing (pip install -e '.[test]')"
+    return None
+
+
+_why = _missing()
+if _why:
+    if os.environ.get("SIXR_REQUIRE_BROWSER") == "1":
+        raise RuntimeError(f"SIXR_REQUIRE_BROWSER=1 but {_why}")
+    pytest.skip(_why, allow_module_level=True)
+
+import httpx  # noqa: E402
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with shots.serve(tmp_path_factory.mktemp("web") / "data") as url:
+        yield url
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_playwright() as pw:
+        b = shots.launch(pw)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser, server):
+    """One page for the module: the tests below run in order on it (enter, plan, inspect...)."""
+    pg = shots.open_page(browser, server)
+    yield pg
+    assert not pg.js_errors, pg.js_errors
+    pg.close()
+
+
+def _job_model(d):
+    from planner.job import parse_job
+    return parse_job(d).model_dump()
+
+
+def test_page_and_assets_are_served_without_a_cdn(server):
+    html = httpx.get(server + "/").text
+    assert '<script type="importmap">' in html and "http" not in html.split("<body>")[0].replace("http-equiv", "")
+    for path in ("/web/vendor/three/build/three.module.js", "/web/vendor/three/build/three.core.js",
+                 "/web/vendor/urdf-loader/src/URDFLoader.js", "/web/js/main.js", "/web/style.css"):
+        assert httpx.get(server + path).status_code == 200, path
+
+
+def test_enter_the_paper_job_through_the_table_and_plan(page, server):
+    shots.enter_job(page, JOB)
+    st = shots.state(page)
+    assert _job_model(st["job"]) == _job_model(JOB)     # the table holds exactly the paper's job
+    shots.plan(page)
+    nc = page.locator("#nc").inner_text()
+    first_move = next(line for line in nc.splitlines() if line.startswith("MOVJ"))
+    assert first_move.startswith("MOVJ C1=0.0 C2=-45.0281"), first_move
+    api = httpx.post(server + "/v1/plan", json={"job": JOB}, timeout=60).json()
+    assert nc.strip() == api["program"].strip()           # the planner's own text, through the API
+    assert shots.state(page)["duration"] == pytest.approx(api["summary"]["cycle_time_s"])
+
+
+def test_download_links_resolve(page, server):
+    for k, magic in (("program", b"// paper_box"), ("mcap", b"\x89MCAP0\r\n"), ("csv", b"t_s,q1_deg"), ("plot", b"\x89PNG")):
+        href = page.get_attribute(f"#dl-{k}", "href")
+        r = httpx.get(server + href, timeout=60)
+        assert r.status_code == 200 and r.content.startswith(magic), (k, r.status_code, r.content[:20])
+        assert page.get_attribute(f"#dl-{k}", "download")
+
+
+def test_time_slider_moves_the_arm_along_the_plan(page, server):
+    csv = httpx.get(server + page.get_attribute("#dl-csv", "href")).text.strip().splitlines()
+    rows = np.array([[float(x) for x in line.split(",")] for line in csv[1:]])
+    page.focus("#time")
+    page.keyboard.press("End")
+    end = shots.state(page)
+    np.testing.assert_allclose(end["arm"]["joints_deg"], rows[-1, 1:7], atol=1e-9)
+    np.testing.assert_allclose(end["arm"]["tcp_m"], rows[-1, 13:16] / 1000, atol=1e-6)
+    page.keyboard.press("Home")
+    for _ in range(200):
+        page.keyboard.press("ArrowRight")
+    mid = shots.state(page)
+    assert 0 < mid["time"] < end["time"]
+    k = np.searchsorted(rows[:, 0], mid["time"])
+    f = (mid["time"] - rows[k - 1, 0]) / (rows[k, 0] - rows[k - 1, 0])
+    np.testing.assert_allclose(mid["arm"]["joints_deg"], (1 - f) * rows[k - 1, 1:7] + f * rows[k, 1:7], atol=1e-9)
+    assert not np.allclose(mid["arm"]["joints_deg"], end["arm"]["joints_deg"])
+    assert "t = " in page.locator("#time-label").inner_text()
+
+
+def test_configuration_table_is_table6_and_a_click_shows_the_ghost(page, server):
+    page.click('#wps tr[data-wp="0"] td:first-child')
+    shots.wait_idle(page)
+    api = httpx.post(server + "/v1/ik", json={"robot": "lai6r", "tool_mm": 10, "xyz_mm": [220, 0, 830], "noa": NOA,
+                                             "all_branches": True}).json()
+    rows = page.locator("#cfgs tbody tr")
+    assert rows.count() == 8 == len(api["branches"])
+    shown = [[rows.nth(i).locator("td").nth(k).inner_text() for k in (1, 2, 3)] for i in range(8)]
+    assert shown == [[b["labels"]["short"][0], b["labels"]["short"][1], b["labels"]["short"][2]] for b in api["branches"]]
+    short = {"up": "U", "down": "D", "left": "L", "right": "R", "noflip": "N", "flip": "F"}
+    assert [r[0] + r[1] + r[2] for r in shown] == [short[e] + short[s] + short[w] for _, _, (e, s, w) in P.TABLE6]
+    for i, (_, paper_deg, _) in enumerate(P.TABLE6):   # joint columns against the paper (J5: the b5 erratum)
+        got = [float(rows.nth(i).locator("td").nth(4 + j).inner_text()) for j in range(6)]
+        assert np.all(np.abs(np.array(got) - paper_deg) <= [1e-3, 1e-3, 1e-3, 1e-3, 1e-2, 1e-3]), (i, got)
+        np.testing.assert_allclose(got, api["branches"][i]["joints_deg"], rtol=0, atol=5.001e-5)   # shown to 4 decimals
+    assert not shots.state(page)["ghost"]["visible"]
+    rows.nth(2).click()
+    st = shots.state(page)
+    assert st["ghost"]["visible"] and st["picked"] == 2
+    np.testing.assert_allclose(st["ghost"]["joints_deg"], api["branches"][2]["joints_deg"], atol=1e-12)
+    np.testing.assert_allclose(st["ghost"]["tcp_m"], np.array([220, 0, 830]) / 1000, atol=1e-6)   # the ghost reaches the target
+    assert "picked" in rows.nth(2).get_attribute("class")
+
+
+def test_screenshot_is_not_blank(page, tmp_path):
+    from PIL import Image
+    png = page.locator("#view").screenshot()
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    colours = len(np.unique(img.reshape(-1, 3), axis=0))
+    assert colours > 200 and img.std() > 10, (colours, img.std())
+    # the arm (orange links) and the ghost (blue) are both drawn
+    orange = (img[..., 0] > 180) & (img[..., 1] > 90) & (img[..., 1] < 170) & (img[..., 2] < 90)
+    assert orange.sum() > 500, orange.sum()
+    full = shots.write_png(tmp_path / "page.png", page.screenshot())
+    assert 0 < full <= shots.MAX_PNG_BYTES
+
+
+def test_drag_the_gizmo_updates_the_table(page):
+    page.click('#wps tr[data-wp="1"] td:first-child')
+    shots.wait_idle(page)
+    before = shots.state(page)["job"]["waypoints"][1]["xyz_mm"]
+    h = page.evaluate("window.sixr.gizmoHandle()")
+    (x0, y0), (x1, y1) = h["xArrow"], h["xAxisEnd"]
+    d = np.array([x1 - x0, y1 - y0])
+    d = d / np.linalg.norm(d) * 60      # 60 px along the x arrow on screen
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    for k in range(1, 11):
+        page.mouse.move(x0 + d[0] * k / 10, y0 + d[1] * k / 10)
+    page.mouse.up()
+    shots.wait_idle(page)
+    after = shots.state(page)["job"]["waypoints"][1]["xyz_mm"]
+    assert after[0] > before[0] + 5, (before, after)          # moved along +x by a visible amount
+    np.testing.assert_allclose(after[1:], before[1:], atol=1e-6)
+    assert float(shots.cell(page, 1, "xyz0").input_value()) == pytest.approx(after[0], abs=1e-6)
+    assert shots.state(page)["ik"]["index"] == 1           # the configurations follow the moved target
+    np.testing.assert_allclose(
+        shots.state(page)["ik"]["answer"]["branches"][0]["joints_deg"],
+        httpx.post(page.url.rstrip("/") + "/v1/ik", json={"robot": "lai6r", "tool_mm": 10, "xyz_mm": after, "noa": NOA,
+                                                           "all_branches": True}).json()["branches"][0]["joints_deg"])
+
+
+def test_non_orthonormal_noa_is_reported_beside_its_cell(page):
+    shots.type_into(shots.cell(page, 3, "orient"), "1 0 0 | 0.02 0.99 x | 0 0 1")      # does not parse: caught here
+    shots.plan(page)
+    slot = page.locator('#wps tr[data-wp="3"] .err[data-e="orient"]')
+    assert slot.inner_text().startswith("noa: expected 9 numbers")
+    assert "do not parse" in page.locator('[data-err="waypoints"]').inner_text() and page.locator("#nc").inner_text() == ""
+    shots.type_into(shots.cell(page, 3, "orient"), f"1 0 0 | 0.02 {float(np.sqrt(1 - 0.02 ** 2))!r} 0 | 0 0 1")
+    shots.plan(page)
+    slot = page.locator('#wps tr[data-wp="3"] .err[data-e="orient"]')
+    assert slot.inner_text() == "waypoints[3].noa: vectors are not orthonormal (|n.o| = 0.02)"
+    assert page.locator("#nc").inner_text() == ""
+    assert page.locator("#plan-errors").inner_text() == ""          # not in a general box: beside its field
+    shots.type_into(shots.cell(page, 3, "orient"), shots.noa_text(JOB["waypoints"][3]["noa"]))
+    shots.type_into(page.locator("#start"), "0 300 0 0 0 0")                    # a job-level field
+    shots.plan(page)
+    assert page.locator('[data-err="start_deg"]').inner_text().startswith("start_deg[1]: 300 deg is outside the limits")
+    assert slot.inner_text() == ""
+    page.fill("#start", "")
+    page.select_option("#dialect", "fanuc")                 # Fanuc has no FJ200: the program's own error
+    shots.plan(page)
+    assert "fanuc" in page.locator("#plan-errors").inner_text() and page.locator("#nc").inner_text() == ""
+    page.select_option("#dialect", "syntec")
+
+
+@pytest.mark.parametrize("robot", ["lai6r", "fanuc_r2000ib", "abb_irb2400"])
+def test_browser_urdf_tcp_equals_the_server_fk(page, server, robot):
+    """The independent check that the page draws the right arm: urdf-loader's TCP for random
+    controller joints equals the planner's FK (/v1/fk) to 1e-6 m, also on a coupled robot."""
+    page.select_option("#robot", robot)
+    page.wait_for_function(f"window.sixr.state().robot === '{robot}'")
+    shots.wait_idle(page)
+    info = httpx.get(f"{server}/v1/robots/{robot}").json()
+    lo, hi = np.array(info["limits_deg"]).T
+    rng = np.random.default_rng(7)
+    for q in rng.uniform(lo, hi, (5, 6)):
+        T_page = np.array(page.evaluate("q => window.sixr.fkProbe(q)", q.tolist()))
+        fk = httpx.post(f"{server}/v1/fk", json={"robot": robot, "tool_mm": info["default_tool_mm"], "joints_deg": q.tolist()}).json()
+        np.testing.assert_allclose(T_page[:3, 3], np.array(fk["T_base_tcp"])[:3, 3], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(T_page[:3, :3], np.array(fk["T_base_tcp"])[:3, :3], rtol=0, atol=1e-9)
+    st = shots.state(page)
+    np.testing.assert_allclose(st["arm"]["tcp_m"], np.array(httpx.post(f"{server}/v1/fk", json={
+        "robot": robot, "tool_mm": info["default_tool_mm"], "joints_deg": info["home_deg"]}).json()["xyz_mm"]) / 1000, atol=1e-6)
+
+
+def test_import_a_toml_job(page):
+    page.click("#import-open")
+    page.fill("#import-text", (ROOT / "experiments/jobs/paper_box.toml").read_text())
+    page.click("#import-go")
+    page.wait_for_function("window.sixr.state().robot === 'lai6r'")
+    shots.wait_idle(page)
+    assert _job_model(shots.state(page)["job"]) == _job_model(JOB)
+    page.click("#import-open")
+    page.fill("#import-text", "robot = [")
+    page.click("#import-go")
+    page.wait_for_function("document.querySelector('[data-err=\"import\"]').textContent !== ''")
+    assert "cannot parse the TOML" in page.locator('[data-err="import"]').inner_text()
