@@ -127,8 +127,8 @@ export class View {
     this.arm.links.tcp.add(this.toolFrame);
     this.baseFrame.scale.setScalar(s);
     this.scene.add(this.arm, this.ghost);
-    this.camera.position.set(1.05 * s, -0.9 * s, 0.78 * s);
-    this.orbit.target.set(0.16 * s, 0, 0.36 * s);
+    this.camera.position.set(1.3 * s, -1.1 * s, 0.9 * s);
+    this.orbit.target.set(0.18 * s, 0, 0.44 * s);
     this.orbit.update();
     this.render();
   }
