@@ -225,5 +225,5 @@ View.prototype.gizmoHandle = function gizmoHandle() {
   const unit = factor * this.gizmo.size / 4;
   const rect = this.renderer.domElement.getBoundingClientRect();
   const toScreen = (v) => { const s = v.clone().project(cam); return [rect.left + (s.x + 1) / 2 * rect.width, rect.top + (1 - s.y) / 2 * rect.height]; };
-  return { centre: toScreen(p), xArrow: toScreen(p.clone().add(new THREE.Vector3(0.45 * unit, 0, 0))), xAxisEnd: toScreen(p.clone().add(new THREE.Vector3(0.1, 0, 0))) };
+  return { centre: toScreen(p), xArrow: toScreen(p.clone().add(new THREE.Vector3(0.45 * unit, 0, 0))), xAxisEnd: toScreen(p.clone().add(new THREE.Vector3(0.9 * unit, 0, 0))) };
 };
