@@ -140,10 +140,20 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
     if T - t[-1] > 1e-9:
         t = np.append(t, T)
     q, qd, qdd, jk = (np.empty((len(t), 6)) for _ in range(4))
+    # t is sorted, so each segment's samples are one slice: [bounds[i], bounds[i + 1])
     seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segments) - 1)
+    bounds = np.searchsorted(seg_of, np.arange(len(segments) + 1))
     for i, seg in enumerate(segments):
-        m = seg_of == i
-        if m.any():
-            q[m], qd[m], qdd[m], jk[m] = seg.evaluate(t[m] - starts[i])
-    wp = np.array([int(np.argmin(np.abs(t - starts[i + 1]))) for i in range(len(segments))], dtype=np.int64)
-    return t, q, qd, qdd, jk, wp, starts[:-1]
+        a, b = bounds[i], bounds[i + 1]
+        if b > a:
+            q[a:b], qd[a:b], qdd[a:b], jk[a:b] = seg.evaluate(t[a:b] - starts[i])
+    return t, q, qd, qdd, jk, nearest_samples(t, starts[1:]), starts[:-1]
+
+
+def nearest_samples(t: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Index of the sample of sorted ``t`` nearest to each of ``times`` (the first on a tie, as
+    ``argmin(|t - x|)``)."""
+    k = np.searchsorted(t, times, side="left")
+    lo = np.clip(k - 1, 0, len(t) - 1)
+    hi = np.clip(k, 0, len(t) - 1)
+    return np.where(np.abs(t[lo] - times) <= np.abs(t[hi] - times), lo, hi).astype(np.int64)

@@ -58,12 +58,16 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None) 
     W = len(traj.segments)
     starts = np.concatenate([traj.segment_start, [t[-1]]])
     seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, W - 1)
-    # a sample exactly at a boundary belongs to both moves: check it against the stricter limits
+    bounds = np.searchsorted(seg_of, np.arange(W + 1))   # t is sorted: move i's samples are one slice
+    # a sample at a boundary (to np.isclose's default tolerance) belongs to both moves: check it
+    # against the stricter limits
+    tol = 1e-8 + 1e-5 * np.abs(starts)
+    near_lo = np.searchsorted(t, starts - tol, side="left")
+    near_hi = np.searchsorted(t, starts + tol, side="right")
     used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
     for i in range(W):
         lim = move_limits(robot, float(fj[i]))
-        m = seg_of == i
-        m |= _near(t, starts[i + 1]) | _near(t, starts[i])
+        m = slice(min(bounds[i], near_lo[i]), max(bounds[i + 1], near_hi[i + 1]))
         checks = [("velocity", traj.qd, lim.vel, "deg/s", "vel"), ("acceleration", traj.qdd, lim.acc, "deg/s^2", "acc")]
         if traj.jerk is not None:
             checks.append(("jerk", traj.jerk, lim.jerk, "deg/s^3", "jerk"))
@@ -104,11 +108,6 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None) 
                     raise TrajectoryViolation(f"straight line: the move into waypoints[{i}] leaves the joint-space line by "
                                               f"{dev:.3g} rad (tolerance {STRAIGHT_TOL_RAD:g}); phase synchronisation failed")
     return used
-
-
-def _near(t: np.ndarray, x: float) -> np.ndarray:
-    """``np.isclose(t, x)`` (default tolerances) without its overhead (called twice per move)."""
-    return np.abs(t - x) <= 1e-8 + 1e-5 * abs(x)
 
 
 def _between_samples(robot, seg, lim, t0: float, i: int, with_jerk: bool, dt: float, torque, used: dict) -> None:
