@@ -186,7 +186,6 @@ def _segment_pose(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, float]:
     return T, length
 
 
-
 def urdf(robot, *, name: str | None = None) -> str:
     """URDF text of the chain: links ``base_link``, ``link1..link6``, ``tcp``; joints ``joint1..6``.
 
