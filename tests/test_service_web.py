@@ -113,3 +113,44 @@ def test_ik_in_the_work_frame_equals_the_base_frame_target(client):
         np.testing.assert_allclose(kinematics.fk(r, np.radians(b["joints_deg"])), T_bt, atol=1e-9)
     bad = client.post("/v1/ik", json={"robot": "lai6r", "xyz_mm": [1, 2, 3], "noa": NOA, "work_frame": {"xyz_mm": [1, 2]}})
     assert bad.status_code == 422 and bad.json()["detail"].startswith("work_frame.xyz_mm: ")
+
+
+def test_every_file_the_page_loads_is_in_the_repository():
+    """Follow the import map and every module's imports from index.html: each file must exist and
+    be tracked by git (a .gitignore rule once dropped three.js's build/ folder from the commit, so
+    a fresh clone served no three.module.js while the working tree looked fine)."""
+    import re
+    import shutil
+    import subprocess
+    web = ROOT / "planner/service/web"
+    html = (web / "index.html").read_text()
+    imap = json_loads_importmap(html)
+    todo = [web / u for u in re.findall(r'(?:src|href)="/web/([^"]+)"', html)]
+    todo += [web / v.removeprefix("/web/") for v in imap.values() if not v.endswith("/")]
+    seen = set()
+    while todo:
+        f = todo.pop().resolve()
+        if f in seen:
+            continue
+        seen.add(f)
+        assert f.is_file(), f"{f.relative_to(ROOT)}: loaded by the page, missing"
+        if f.suffix != ".js":
+            continue
+        for spec in re.findall(r"""(?:^|\n)\s*import\s[^'"]*?['"]([^'"]+)['"]""", f.read_text()):
+            if spec.startswith("."):
+                todo.append(f.parent / spec)
+            else:
+                prefix = max((k for k in imap if spec == k or (k.endswith("/") and spec.startswith(k))), key=len)
+                todo.append(web / (imap[prefix] + spec[len(prefix):]).removeprefix("/web/"))
+    assert web / "vendor/three/build/three.core.js" in seen and len(seen) > 10
+    if shutil.which("git") and (ROOT / ".git").exists():
+        rel = [str(f.relative_to(ROOT)) for f in seen]
+        tracked = set(subprocess.run(["git", "ls-files", "--", *rel], cwd=ROOT, capture_output=True, text=True,
+                                     check=True).stdout.split())
+        assert not set(rel) - tracked, f"not tracked by git: {sorted(set(rel) - tracked)}"
+
+
+def json_loads_importmap(html: str) -> dict:
+    import json
+    import re
+    return json.loads(re.search(r'<script type="importmap">(.*?)</script>', html, re.S).group(1))["imports"]
