@@ -174,8 +174,8 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     @asynccontextmanager
     async def lifespan(_app):
         yield
-        # a graceful stop drains: queued work is cancelled (recorded as interrupted at the next
-        # start), running plans finish and are recorded
+        # a graceful stop drains: running plans finish and are recorded; queued jobs are
+        # cancelled and recorded as failed ("interrupted: ... before the job ran")
         for pool in pools:
             pool.shutdown(wait=True, cancel_futures=True)
         db.shutdown(wait=True)
