@@ -387,3 +387,22 @@ def test_a_dead_worker_restarts_the_pool(client):
     assert codes[-1] == 200 and set(codes) <= {200, 503}, codes   # at most the first sees the broken pool
     r = client.post("/v1/jobs", json={"job": JOB})
     assert _wait(client, r.json()["id"])["status"] == "done"
+
+
+def test_graceful_stop_finishes_running_and_cancels_queued_jobs(tmp_path):
+    """A stop lets the running job (and the one already handed to the worker's queue) finish and
+    records the rest as interrupted, never as queued or running."""
+    import bench_timing
+    with TestClient(create_app(tmp_path / "d", workers=1)) as c:
+        first = c.post("/v1/jobs", json={"job": bench_timing.grid_job(600)}).json()["id"]
+        for _ in range(200):
+            if c.get(f"/v1/jobs/{first}").json()["status"] == "running":
+                break
+            time.sleep(0.02)
+        queued = [c.post("/v1/jobs", json={"job": JOB}).json()["id"] for _ in range(5)]
+    store = JobStore(tmp_path / "d")   # after the stop
+    assert store.get(first)["status"] == "done"
+    states = [store.get(j) for j in queued]
+    assert all(st["status"] == "done" or st["error"] == "interrupted: the service stopped before the job ran"
+               for st in states), states
+    assert sum(st["status"] == "failed" for st in states) >= 3

@@ -174,8 +174,9 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     @asynccontextmanager
     async def lifespan(_app):
         yield
-        # a graceful stop drains: running plans finish and are recorded; queued jobs are
-        # cancelled and recorded as failed ("interrupted: ... before the job ran")
+        # a graceful stop drains: running plans (and the one the pool already handed to a
+        # worker's queue) finish and are recorded; the other queued jobs are cancelled and
+        # recorded as failed ("interrupted: ... before the job ran")
         for pool in pools:
             pool.shutdown(wait=True, cancel_futures=True)
         db.shutdown(wait=True)
