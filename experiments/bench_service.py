@@ -19,8 +19,6 @@ import asyncio
 import json
 import os
 import platform
-import socket
-import subprocess
 import sys
 import tempfile
 import time
@@ -31,34 +29,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT))
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def children(pid: int) -> list[int]:
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                stat = (d / "stat").read_text()
-            except OSError:
-                continue
-            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                out.append(int(d.name))
-    return out
-
-
-def cpu_s(pid: int) -> float:
-    """User + system CPU time of a process, s (0 when it is gone)."""
-    try:
-        f = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return 0.0
-    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+from serving import children, cpu_s, serve  # noqa: E402
 
 
 async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, int]:
@@ -81,36 +52,22 @@ async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, in
 
 
 def bench_service(n_req: int, concs) -> None:
-    import httpx
     job = tomllib.loads((ROOT / "jobs" / "paper_box.toml").read_text())
-    port = free_port()
     rows = []
-    with tempfile.TemporaryDirectory() as d:
-        proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "serve", "--port", str(port), "--data", f"{d}/data"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            for _ in range(100):
-                try:
-                    if httpx.get(f"http://127.0.0.1:{port}/v1/health", timeout=0.5).status_code == 200:
-                        break
-                except httpx.HTTPError:
-                    time.sleep(0.1)
-            base = f"http://127.0.0.1:{port}/v1"
-            asyncio.run(load(f"{base}/plan", {"job": job}, 10, 2))   # warm: workers started, imports paid
-            workers = children(proc.pid)
+    with tempfile.TemporaryDirectory() as d, serve(Path(d) / "data") as srv:
+        base = f"{srv.url}/v1"
+        asyncio.run(load(f"{base}/plan", {"job": job}, 10, 2))   # warm: workers started, imports paid
+        workers = children(srv.proc.pid)
 
-            def measured(name, url, body, conc):
-                c0, w0, s0 = cpu_s(proc.pid), sum(map(cpu_s, workers)), time.process_time()
-                rps, lat, err = asyncio.run(load(url, body, n_req, conc))
-                cpu = [(cpu_s(proc.pid) - c0) / n_req, (sum(map(cpu_s, workers)) - w0) / n_req,
-                       (time.process_time() - s0) / n_req]
-                rows.append((name, conc, rps, lat, err, cpu))
-            for conc in concs:
-                measured("GET /v1/health (baseline)", f"{base}/health", None, conc)
-                measured("POST /v1/plan paper_box", f"{base}/plan", {"job": job}, conc)
-        finally:
-            proc.terminate()
-            proc.wait(10)
+        def measured(name, url, body, conc):
+            c0, w0, s0 = cpu_s(srv.proc.pid), sum(map(cpu_s, workers)), time.process_time()
+            rps, lat, err = asyncio.run(load(url, body, n_req, conc))
+            cpu = [(cpu_s(srv.proc.pid) - c0) / n_req, (sum(map(cpu_s, workers)) - w0) / n_req,
+                   (time.process_time() - s0) / n_req]
+            rows.append((name, conc, rps, lat, err, cpu))
+        for conc in concs:
+            measured("GET /v1/health (baseline)", f"{base}/health", None, conc)
+            measured("POST /v1/plan paper_box", f"{base}/plan", {"job": job}, conc)
     print(f"\n{n_req} requests per row, loopback; CPU ms per request: service main process / planning workers / client")
     print(f"{'request':<28} {'clients':>7} {'req/s':>8} {'x base':>7} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7} {'CPU main/work/client':>22}")
     base_rps = {}

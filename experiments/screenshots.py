@@ -18,56 +18,20 @@ import argparse
 import contextlib
 import io
 import os
-import socket
-import subprocess
 import sys
 import tempfile
-import time
 import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "experiments"))
+from serving import serve  # noqa: E402
 PAPER_JOB = ROOT / "experiments/jobs/paper_box.toml"
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--disable-quic", "--no-first-run"]
 VIEWPORT = {"width": 1600, "height": 960}
 MAX_PNG_BYTES = 300_000
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@contextlib.contextmanager
-def serve(data_dir: Path):
-    """A real ``sixr serve`` process on a free port; yields its base URL."""
-    import httpx
-    port = free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "serve", "--port", str(port), "--data", str(data_dir)],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        for _ in range(200):
-            try:
-                if httpx.get(f"{url}/v1/health", timeout=0.5).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                if proc.poll() is not None:
-                    raise RuntimeError(f"sixr serve exited: {proc.stderr.read().decode()}") from None
-                time.sleep(0.1)
-        else:
-            raise RuntimeError("sixr serve did not answer within 20 s")
-        yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(10)
 
 
 def launch(playwright):
@@ -182,10 +146,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from playwright.sync_api import sync_playwright
     job = tomllib.loads(PAPER_JOB.read_text())
-    with tempfile.TemporaryDirectory() as tmp, serve(Path(tmp) / "data") as url, sync_playwright() as pw:
+    with tempfile.TemporaryDirectory() as tmp, serve(Path(tmp) / "data") as srv, sync_playwright() as pw:
         browser = launch(pw)
         try:
-            page = open_page(browser, url)
+            page = open_page(browser, srv.url)
             enter_job(page, job)
             page.click('#wps tr[data-wp="0"] td:first-child')
             wait_idle(page)

@@ -2,10 +2,6 @@
 document (kept equal to the served one by test_service.py) for every operation; no answer may be
 a 5xx, and every answer must have a documented status code and match its documented schema."""
 
-import socket
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -18,6 +14,7 @@ from schemathesis.specs.openapi.checks import (  # noqa: E402
     status_code_conformance,
 )
 from schemathesis.checks import not_a_server_error  # noqa: E402
+from serving import serve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 schema = schemathesis.openapi.from_path(ROOT / "planner/service/openapi.json")
@@ -25,25 +22,8 @@ schema = schemathesis.openapi.from_path(ROOT / "planner/service/openapi.json")
 
 @pytest.fixture(scope="module")
 def base_url(tmp_path_factory):
-    import httpx
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    data = tmp_path_factory.mktemp("api") / "data"
-    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "serve", "--port", str(port), "--data", str(data)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        for _ in range(150):
-            try:
-                if httpx.get(f"{url}/v1/health", timeout=0.5).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
-        yield url
-    finally:
-        proc.terminate()
-        proc.wait(10)
+    with serve(tmp_path_factory.mktemp("api") / "data") as srv:
+        yield srv.url
 
 
 @schema.parametrize()

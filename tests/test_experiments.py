@@ -67,7 +67,7 @@ def test_screenshots(tmp_path):
 
 
 def test_every_experiment_script_is_exercised():
-    scripts = {p.name for p in EXP.glob("*.py")} - {"paper_data.py"}
+    scripts = {p.name for p in EXP.glob("*.py")} - {"paper_data.py", "serving.py"}   # modules, not scripts
     tested = {"reproduce_paper.py", "bench_kinematics.py", "compare_weights.py", "bench_select.py", "bench_timing.py",
               "bench_plan.py", "bench_service.py", "screenshots.py"}
     assert scripts <= tested, f"untested experiment scripts: {sorted(scripts - tested)}"

@@ -1,9 +1,6 @@
 """The HTTP service end to end through TestClient (and one real uvicorn process)."""
 
 import json
-import socket
-import subprocess
-import sys
 import threading
 import time
 import tomllib
@@ -18,6 +15,7 @@ from fastapi.testclient import TestClient  # noqa: E402
 import paper_data as P  # noqa: E402
 from planner.service import create_app  # noqa: E402
 from planner.service.store import JobStore  # noqa: E402
+from serving import alive, children, serve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 JOB = tomllib.loads((ROOT / "experiments/jobs/paper_box.toml").read_text())
@@ -157,41 +155,13 @@ def test_restart_reports_interrupted_jobs_as_failed(tmp_path):
     assert store2.get(done)["status"] == "done" and store2.get(done)["summary"] == {"ok": True}
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _children(pid: int) -> list[int]:
-    """Direct children of ``pid`` (from /proc)."""
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                stat = (d / "stat").read_text()
-            except OSError:
-                continue
-            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                out.append(int(d.name))
-    return out
-
-
 def _gone(pids, timeout_s: float) -> bool:
     deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        alive = []
-        for p in pids:
-            try:
-                state = (Path("/proc") / str(p) / "stat").read_text().rsplit(")", 1)[1].split()[0]
-            except OSError:
-                continue
-            if state != "Z":
-                alive.append(p)
-        if not alive:
-            return True
+    while any(alive(p) for p in pids):
+        if time.time() > deadline:
+            return False
         time.sleep(0.1)
-    return False
+    return True
 
 
 def _many_clients_at_once(base: str, n_sync: int = 24, n_async: int = 6) -> None:
@@ -225,25 +195,15 @@ def _many_clients_at_once(base: str, n_sync: int = 24, n_async: int = 6) -> None
 
 def test_real_uvicorn_process(tmp_path):
     import httpx
-    port = _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "serve", "--port", str(port), "--data", str(tmp_path / "d")],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    try:
-        for _ in range(100):
-            try:
-                if httpx.get(f"http://127.0.0.1:{port}/v1/health", timeout=0.5).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
-        r = httpx.post(f"http://127.0.0.1:{port}/v1/plan", json={"job": JOB}, timeout=30)
+    with serve(tmp_path / "d") as srv:
+        r = httpx.post(f"{srv.url}/v1/plan", json={"job": JOB}, timeout=30)
         assert r.status_code == 200 and "MOVJ" in r.json()["program"]
-        _many_clients_at_once(f"http://127.0.0.1:{port}/v1")
-        workers = _children(proc.pid)
+        _many_clients_at_once(f"{srv.url}/v1")
+        workers = children(srv.proc.pid)
         assert workers, "planning ran in worker processes"
-    finally:
-        proc.terminate()
-        proc.wait(10)
-    assert proc.returncode in (0, -15)   # uvicorn re-raises the SIGTERM it handled
+        srv.proc.terminate()
+        srv.proc.wait(10)
+    assert srv.proc.returncode in (0, -15)   # uvicorn re-raises the SIGTERM it handled
     assert _gone(workers, 10), "a graceful stop leaves no worker behind"
 
 
@@ -295,40 +255,23 @@ def test_fuzzed_requests_never_give_5xx(tmp_path, make_client):
 
 def test_restart_after_kill_reports_the_running_job_failed(tmp_path):
     """A real service killed (SIGKILL) while a job runs: after a restart that job is failed, not running."""
+    import bench_timing
     import httpx
-    port = _free_port()
     data = tmp_path / "d"
-    cmd = [sys.executable, "-m", "planner.cli", "serve", "--port", str(port), "--data", str(data), "--workers", "1"]
-
-    def start():
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        for _ in range(100):
-            try:
-                if httpx.get(f"http://127.0.0.1:{port}/v1/health", timeout=0.5).status_code == 200:
-                    return proc
-            except httpx.HTTPError:
-                time.sleep(0.1)
-        raise AssertionError("service did not start")
-
-    proc = start()
-    try:
-        import bench_timing
-        big = bench_timing.grid_job(600)          # long enough to be killed while running
-        jid = httpx.post(f"http://127.0.0.1:{port}/v1/jobs", json={"job": big}, timeout=10).json()["id"]
-        for _ in range(100):
-            if httpx.get(f"http://127.0.0.1:{port}/v1/jobs/{jid}", timeout=5).json()["status"] == "running":
+    with serve(data, ["--workers", "1"]) as srv:
+        big = bench_timing.grid_job(1500)          # long enough to be killed while running
+        jid = httpx.post(f"{srv.url}/v1/jobs", json={"job": big}, timeout=10).json()["id"]
+        for _ in range(200):
+            if httpx.get(f"{srv.url}/v1/jobs/{jid}", timeout=5).json()["status"] == "running":
                 break
-            time.sleep(0.05)
-        workers = _children(proc.pid)
-        proc.kill()
-        proc.wait(10)
+            time.sleep(0.02)
+        workers = children(srv.proc.pid)
+        srv.proc.kill()
+        srv.proc.wait(10)
         assert workers and _gone(workers, 10), "workers of a killed service exit by themselves"
-        proc = start()
-        st = httpx.get(f"http://127.0.0.1:{port}/v1/jobs/{jid}", timeout=5).json()
+    with serve(data, ["--workers", "1"], port=srv.port) as again:
+        st = httpx.get(f"{again.url}/v1/jobs/{jid}", timeout=5).json()
         assert st["status"] == "failed" and st["error"].startswith("interrupted: the service stopped while the job was")
-    finally:
-        proc.kill()
-        proc.wait(10)
 
 
 def test_body_limit_counts_a_chunked_body(make_client, tmp_path):
@@ -364,7 +307,7 @@ def test_async_job_reports_progress(client):
 def _spawned_workers(pid: int) -> list[int]:
     """The planning workers among ``pid``'s children (not multiprocessing's resource tracker)."""
     out = []
-    for c in _children(pid):
+    for c in children(pid):
         try:
             cmd = (Path("/proc") / str(c) / "cmdline").read_bytes().replace(b"\0", b" ")
         except OSError:

@@ -15,6 +15,7 @@ import pytest
 
 import paper_data as P
 import screenshots as shots
+from serving import serve
 
 ROOT = Path(__file__).resolve().parent.parent
 JOB = tomllib.loads((ROOT / "experiments/jobs/paper_box.toml").read_text())
@@ -43,8 +44,8 @@ from playwright.sync_api import sync_playwright  # noqa: E402
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    with shots.serve(tmp_path_factory.mktemp("web") / "data") as url:
-        yield url
+    with serve(tmp_path_factory.mktemp("web") / "data") as srv:
+        yield srv.url
 
 
 @pytest.fixture(scope="module")
