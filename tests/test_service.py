@@ -104,9 +104,14 @@ def test_plan_sync_and_async_lifecycle(client):
     assert r.status_code == 200
     d = r.json()
     assert d["program"].splitlines()[2].startswith("MOVJ C1=0.0 C2=-45.0281")
-    # the synchronous answer wrote the program and plan.json; the rest renders on first GET
+    # the synchronous answer wrote no file: its program and plan.json are in the store, the rest
+    # renders on first GET
     art = Path(client.app.state.store.get(d["id"])["artifact_dir"])
-    assert (art / "program.nc").exists() and (art / "plan.json").exists() and not (art / "trajectory.mcap").exists()
+    assert not art.exists()
+    plan_doc = client.get(d["artifacts"]["plan"])
+    assert plan_doc.headers["content-type"] == "application/json" and "plan.json" in plan_doc.headers["content-disposition"]
+    assert plan_doc.json()["selection"]["waypoints"][0]["joints_deg"][1] == pytest.approx(-45.0281, abs=1e-4)
+    assert not art.exists()
     assert client.get(d["artifacts"]["csv"]).text.startswith("t_s,q1_deg")
     assert client.get(d["artifacts"]["plot"]).content[:4] == b"\x89PNG"
     assert client.get(d["artifacts"]["mcap"]).content[:8] == b"\x89MCAP0\r\n"
@@ -349,3 +354,19 @@ def test_graceful_stop_finishes_running_and_cancels_queued_jobs(tmp_path):
     assert all(st["status"] == "done" or st["error"] == "interrupted: the service stopped before the job ran"
                for st in states), states
     assert sum(st["status"] == "failed" for st in states) >= 3
+
+
+def test_a_store_from_before_the_stored_texts_is_migrated(tmp_path):
+    import sqlite3
+    d = tmp_path / "d"
+    d.mkdir()
+    db = sqlite3.connect(d / "jobs.sqlite")
+    db.executescript("""CREATE TABLE jobs (id TEXT PRIMARY KEY, status TEXT NOT NULL, created REAL NOT NULL, started REAL,
+                        finished REAL, error TEXT, request TEXT NOT NULL, summary TEXT, artifact_dir TEXT);
+                        INSERT INTO jobs VALUES ('old', 'done', 1, 1, 2, NULL, '{}', '{"ok": true}', '/x');""")
+    db.commit()
+    db.close()
+    store = JobStore(d)
+    assert store.get("old")["summary"] == {"ok": True} and store.stored_text("old", "program") is None
+    store.record("new", {}, status="done", created=1, started=1, summary={}, program="G90;", plan_json="{}")
+    assert store.stored_text("new", "program") == "G90;"

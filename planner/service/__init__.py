@@ -6,10 +6,11 @@ committed as ``planner/service/openapi.json``; a test keeps the two in sync).
 
 Planning runs in a pool of worker processes (``workers``, default 2; :mod:`.work` says why not
 threads), off the event loop; the job store's writes run on one thread of their own. A
-synchronous ``POST /v1/plan`` answers with the summary and the NC program once they and
-plan.json are on disk (flushed) and the job is committed, in one SQLite commit; the CSV, MCAP
-and plot are rendered on their first GET (planned again from the stored request: the plan is
-deterministic). Asynchronous jobs write every artifact and report their stage as progress.
+synchronous ``POST /v1/plan`` answers with the summary and the NC program once the job, with
+its program and plan.json, is committed to the store (one fully synced SQLite commit, no file
+written); its CSV, MCAP and plot are rendered on their first GET (planned again from the stored
+request: the plan is deterministic) and flushed to disk before they are served. Asynchronous
+jobs write every artifact, flushed, before they are marked done, and report their stage.
 
 Errors carry the same text as the CLI: invalid input (a :class:`~planner.errors.PlanningError`
 or ``ValueError``) is 422, an unknown robot or job 404, a body above ``max_body_bytes`` 413, a
@@ -40,6 +41,7 @@ from ..errors import PlanningError
 API = "/v1"
 ARTIFACTS = {"program": None, "mcap": "trajectory.mcap", "csv": "trajectory.csv", "plot": "joints.png",
              "plan": "plan.json"}
+STORED = {"program": "program", "plan": "plan_json"}   # artifact -> its column in the store (sync plans)
 MEDIA = {"mcap": "application/octet-stream", "csv": "text/csv", "plot": "image/png", "plan": "application/json",
          "program": "text/plain"}
 
@@ -133,7 +135,7 @@ def _errors(*codes: int) -> dict:
 def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_bytes: int = 8 << 20,
                max_waypoints: int = 10_000, plan_timeout_s: float = 60.0):
     from fastapi import FastAPI, HTTPException
-    from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
+    from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse, Response
 
     import robots as robot_lib
 
@@ -286,12 +288,12 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         jid, created = store.new_id(), time.time()
         body, out = req.model_dump(), store.artifact_root(jid)
         try:
-            res = _result(await _run(work.plan_job, body, str(out), full=False))
+            res = _result(await _run(work.plan_job, body, None))
         except HTTPException as exc:
             await _db(store.record, jid, body, status="failed", created=created, started=created, error=str(exc.detail))
             raise
         await _db(store.record, jid, body, status="done", created=created, started=created, summary=res["summary"],
-                  artifact_dir=out)
+                  artifact_dir=out, program=res["program"], plan_json=res["plan_json"])
         return {"id": jid, "summary": res["summary"], "program": res["program"], "artifacts": _links(jid)}
 
     @app.post(f"{API}/jobs", status_code=202, responses=_errors(400, 413, 422, 503))
@@ -324,7 +326,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
                     progress.pop(jid, None)
             db.submit(record)
         try:
-            fut = _submit(work.plan_job, body, str(store.artifact_root(jid)), full=True, jid=jid)
+            fut = _submit(work.plan_job, body, str(store.artifact_root(jid)), jid=jid)
         except BaseException:
             _release()
             progress.pop(jid, None)
@@ -353,7 +355,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         lock = render_locks.setdefault(jid, asyncio.Lock())
         async with lock:
             if not all((artifact_dir / f).exists() for f in ARTIFACTS.values() if f):
-                _result(await _run(work.plan_job, await _db(store.request, jid), str(artifact_dir), full=True))
+                _result(await _run(work.plan_job, await _db(store.request, jid), str(artifact_dir)))
         render_locks.pop(jid, None)
 
     @app.get(f"{API}/jobs/{{jid}}/artifacts/{{name}}", responses=_errors(404, 409, 422, 503, 504))
@@ -366,6 +368,12 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         if d["status"] != "done":
             raise HTTPException(409, f"job {jid!r} is {d['status']}: no artifacts")
         fname = ARTIFACTS[name] or d["summary"]["program_file"]
+        if name in STORED:   # a synchronous plan's program and plan.json live in the store
+            text = await _db(store.stored_text, jid, STORED[name])
+            if text is not None:
+                if name == "program":
+                    return PlainTextResponse(text)
+                return Response(text, media_type=MEDIA[name], headers={"content-disposition": f'attachment; filename="{fname}"'})
         path = Path(d["artifact_dir"]) / fname
         if not path.exists():
             await _ensure(jid, path.parent)

@@ -1,6 +1,8 @@
 """The job store: SQLite in the data directory (jobs, status, timestamps, errors, artifact
 paths); artifacts on disk under ``<data>/jobs/<id>/``, written atomically by
-:func:`planner.pipeline.write_outputs`.
+:func:`planner.pipeline.write_outputs`. A synchronous plan's program and plan.json are kept in
+the store itself (one fully synced commit makes them durable; its other artifacts are rendered
+on demand); an asynchronous job's files are flushed to disk before it is marked done.
 
 Restart policy (documented): a job found ``queued`` or ``running`` when the service starts was
 interrupted by a stop or a kill; it is marked ``failed`` with the reason "interrupted: the
@@ -27,9 +29,13 @@ CREATE TABLE IF NOT EXISTS jobs (
     error TEXT,
     request TEXT NOT NULL,         -- the request as JSON
     summary TEXT,                  -- the plan summary as JSON, when done
-    artifact_dir TEXT
+    artifact_dir TEXT,
+    program TEXT,                  -- a synchronous plan's NC program
+    plan_json TEXT                 -- ... and its plan.json
 );
 """
+#: columns added after the first release, for stores created before them
+_ADDED = {"program": "TEXT", "plan_json": "TEXT"}
 
 
 class JobStore:
@@ -42,6 +48,10 @@ class JobStore:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=FULL")
         self._db.executescript(SCHEMA)
+        have = {row[1] for row in self._db.execute("PRAGMA table_info(jobs)")}
+        for col, kind in _ADDED.items():
+            if col not in have:
+                self._db.execute(f"ALTER TABLE jobs ADD COLUMN {col} {kind}")
         self._recover()
 
     def _recover(self) -> None:
@@ -56,15 +66,24 @@ class JobStore:
         return uuid.uuid4().hex
 
     def record(self, jid: str, request: dict, *, status: str, created: float, started: float,
-               summary: dict | None = None, artifact_dir: Path | None = None, error: str | None = None) -> None:
+               summary: dict | None = None, artifact_dir: Path | None = None, error: str | None = None,
+               program: str | None = None, plan_json: str | None = None) -> None:
         """Store a finished job in one commit (a synchronous plan: its id reaches the client
         only with the answer, so its queued and running states need no durable record)."""
         with self._lock:
-            self._db.execute("INSERT INTO jobs (id, status, created, started, finished, error, request, summary, artifact_dir) "
-                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            self._db.execute("INSERT INTO jobs (id, status, created, started, finished, error, request, summary, artifact_dir,"
+                             " program, plan_json) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                              (jid, status, created, started, time.time(), error, json.dumps(request),
                               None if summary is None else json.dumps(summary),
-                              None if artifact_dir is None else str(artifact_dir)))
+                              None if artifact_dir is None else str(artifact_dir), program, plan_json))
+
+    def stored_text(self, jid: str, column: str) -> str | None:
+        """A synchronous plan's ``program`` or ``plan_json`` (None for other jobs)."""
+        if column not in _ADDED:
+            raise ValueError(f"column: expected one of {', '.join(_ADDED)}, got {column!r}")
+        with self._lock:
+            row = self._db.execute(f"SELECT {column} FROM jobs WHERE id=?", (jid,)).fetchone()
+        return None if row is None else row[0]
 
     def create(self, request: dict) -> str:
         jid = self.new_id()

@@ -42,13 +42,15 @@ def _report(jid: str | None, stage: str) -> None:
         _progress_queue.put((jid, stage, STAGES[stage]))
 
 
-def plan_job(req: dict, out_dir: str, *, full: bool, jid: str | None = None) -> dict:
-    """Plan ``req`` (a :class:`~planner.service.PlanRequest` as a dict) and write its outputs to
-    ``out_dir``: everything when ``full``, else the program and plan.json only. Returns the
-    summary and the program text, or ``{"error": ...}`` for a job the planner rejects."""
+def plan_job(req: dict, out_dir: str | None, *, jid: str | None = None) -> dict:
+    """Plan ``req`` (a :class:`~planner.service.PlanRequest` as a dict). With ``out_dir`` every
+    output is written there and flushed to disk; without, nothing is written and the answer also
+    carries ``plan_json`` (the synchronous plan, which the store keeps). Returns the summary and
+    the program text, or ``{"error": ...}`` for a job the planner rejects."""
     import numpy as np
 
     from ..errors import PlanningError
+    from ..export import plan_json
     from ..job import parse_job
     from ..pipeline import plan, write_outputs
     try:
@@ -56,7 +58,8 @@ def plan_job(req: dict, out_dir: str, *, full: bool, jid: str | None = None) -> 
         p = plan(job, profile=req.get("profile"), mode=req.get("mode", "ptp"), dialect=req.get("dialect", "syntec"),
                  on_stage=lambda s: _report(jid, s))
         _report(jid, "outputs")
-        write_outputs(p, out_dir, png=full, mcap=full, csv=full, durable=True)
+        if out_dir is not None:
+            write_outputs(p, out_dir, durable=True)
     except (PlanningError, ValueError) as exc:
         return {"error": str(exc)}
     sel, traj = p.selection.selection, p.trajectory
@@ -65,7 +68,10 @@ def plan_job(req: dict, out_dir: str, *, full: bool, jid: str | None = None) -> 
                "joints_deg": [[float(x) for x in row] for row in np.degrees(sel.q)],
                "labels": [lab.short for lab in sel.labels], "warnings": sel.warnings + traj.notes,
                "program_file": p.program_file, "dialect": p.dialect}
-    return {"summary": summary, "program": p.program_text}
+    out = {"summary": summary, "program": p.program_text}
+    if out_dir is None:
+        out["plan_json"] = plan_json(p)
+    return out
 
 
 def compare_job(job_dict: dict, profiles: list[str]) -> dict:
