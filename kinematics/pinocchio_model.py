@@ -186,13 +186,26 @@ def _segment_pose(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, float]:
     return T, length
 
 
+def urdf_limits(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """Limits of the URDF's joint values (rad): the controller limits where the URDF value is
+    the controller joint (diagonal map); for coupled joints, whose URDF value is a D-H variable
+    ``(M q)_i``, the range it spans over the controller limit box (the tightest interval that
+    still admits every legal configuration, so a viewer that clamps draws the arm right)."""
+    if chain.is_diagonal_map:
+        return np.array(chain.lower), np.array(chain.upper)
+    M = chain.joint_map
+    a, b = M * chain.lower, M * chain.upper     # (6, 6): row i, joint j
+    return np.minimum(a, b).sum(axis=1), np.maximum(a, b).sum(axis=1)
+
+
 def urdf(robot, *, name: str | None = None) -> str:
     """URDF text of the chain: links ``base_link``, ``link1..link6``, ``tcp``; joints ``joint1..6``.
 
     Joint variables are the D-H joint variables (``M q``); with a diagonal ``joint_map`` the
     URDF joint axis is ``z`` or ``-z`` so that the URDF joint value equals the controller's.
     A coupled joint (Fanuc J2/J3) cannot be expressed in URDF; it is written uncoupled (D-H
-    variable) and a comment says so. Limits are the controller limits.
+    variable) and a comment says so; its limits are then the range that variable spans over the
+    controller limits (:func:`urdf_limits`), elsewhere the controller limits.
 
     Visual geometry (for viewers: the browser page, Foxglove): every link carries a cylinder
     from its own origin to the next link's origin (:func:`visual_segments`; ``link6`` also the
@@ -232,6 +245,7 @@ def urdf(robot, *, name: str | None = None) -> str:
     lines += visuals("base_link", False)
     lines.append("  </link>")
     vel = getattr(robot, "max_vel", np.full(6, 1.0))
+    urdf_lo, urdf_hi = urdf_limits(chain)
     for i in range(6):
         link = f"link{i + 1}"
         lines.append(f'  <link name="{link}">')
@@ -244,7 +258,7 @@ def urdf(robot, *, name: str | None = None) -> str:
         lines.append("  </link>")
         parent = "base_link" if i == 0 else f"link{i}"
         sign = float(chain.joint_map[i, i]) if chain.is_diagonal_map else 1.0
-        lo, hi = (chain.lower[i], chain.upper[i])
+        lo, hi = urdf_lo[i], urdf_hi[i]
         lines.append(f'  <joint name="joint{i + 1}" type="revolute"><parent link="{parent}"/><child link="{link}"/>'
                      f'{origin(placements[i])}<axis xyz="0 0 {sign:g}"/>'
                      f'<limit lower="{lo:.12g}" upper="{hi:.12g}" effort="1000" velocity="{float(vel[i]):.9g}"/></joint>')

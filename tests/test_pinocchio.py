@@ -37,6 +37,27 @@ def test_urdf_parses_and_matches(name):
         np.testing.assert_allclose(data.oMf[fid].homogeneous, ours[i], atol=1e-10)
 
 
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_urdf_limits_admit_every_legal_configuration(name):
+    """The URDF's <limit> is in its own joint variable: every configuration inside the controller
+    limits maps inside it (coupled robots too), and the box corners reach its ends."""
+    import itertools
+    import xml.etree.ElementTree as ET
+    r = load(name)
+    root = ET.fromstring(urdf(r))
+    lims = np.array([[float(root.find(f"joint[@name='joint{i + 1}']/limit").get(k)) for k in ("lower", "upper")]
+                     for i in range(6)])
+    M = np.eye(6) if r.chain.is_diagonal_map else r.chain.joint_map
+    corners = np.array(list(itertools.product(*zip(r.lower, r.upper))))
+    q = np.vstack([corners, np.random.default_rng(2).uniform(r.lower, r.upper, (2000, 6))])
+    qu = q @ M.T
+    assert np.all(qu >= lims[:, 0] - 1e-9) and np.all(qu <= lims[:, 1] + 1e-9)
+    np.testing.assert_allclose(qu[: len(corners)].min(axis=0), lims[:, 0], atol=1e-9)
+    np.testing.assert_allclose(qu[: len(corners)].max(axis=0), lims[:, 1], atol=1e-9)
+    if r.chain.is_diagonal_map:
+        np.testing.assert_allclose(lims, np.column_stack([r.lower, r.upper]), atol=1e-11)
+
+
 def test_pinocchio_jacobian_agrees_with_finite_differences_of_our_fk():
     r = load("kuka_kr6_r700_sixx")
     model, fid = build_model(r)
