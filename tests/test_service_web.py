@@ -76,6 +76,16 @@ def test_ik_default_answer_is_unchanged_and_all_branches_adds_table6(client):
     assert sum(b["variants"] for b in rows) == len(plain["solutions"])
 
 
+def test_ik_flags_near_wrist_singular_branches_as_the_planner_warns(client):
+    from planner.select import NEAR_SINGULAR_DEG
+    d = client.post("/v1/ik", json={"robot": "lai6r", "tool_mm": 10, "xyz_mm": [220, 0, 830], "noa": NOA,
+                                    "all_branches": True}).json()
+    for b in d["branches"] + d["solutions"]:
+        t5 = abs(b["joints_deg"][4]) % 180
+        assert b["singular"]["near_wrist"] == (min(t5, 180 - t5) < NEAR_SINGULAR_DEG), b
+    assert sum(b["singular"]["near_wrist"] for b in d["branches"]) == 2   # U-L-N and U-L-F: theta5 = +-0.13 deg
+
+
 def test_ik_all_branches_lists_out_of_limit_branches_with_their_joints(client):
     import robots
     body = {"robot": "puma560", "xyz_mm": [400, 200, 300], "rpy_deg": [0, 180, 0]}

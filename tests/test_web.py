@@ -58,7 +58,8 @@ def browser():
 
 @pytest.fixture(scope="module")
 def page(browser, server):
-    """One page for the module: the tests below run in order on it (enter, plan, inspect...)."""
+    """One page for the module (the tests share it; those that need the planned paper job ask for
+    the ``planned`` fixture)."""
     pg = shots.open_page(browser, server)
     yield pg
     assert not pg.js_errors, pg.js_errors
@@ -78,11 +79,18 @@ def test_page_and_assets_are_served_without_a_cdn(server):
         assert httpx.get(server + path).status_code == 200, path
 
 
-def test_enter_the_paper_job_through_the_table_and_plan(page, server):
+@pytest.fixture(scope="module")
+def planned(page):
+    """The paper job typed into the table and planned (once for the module; the tests that need
+    it ask for it, so each of them also runs alone)."""
     shots.enter_job(page, JOB)
-    st = shots.state(page)
-    assert _job_model(st["job"]) == _job_model(JOB)     # the table holds exactly the paper's job
+    entered = shots.state(page)
     shots.plan(page)
+    return entered
+
+
+def test_enter_the_paper_job_through_the_table_and_plan(page, server, planned):
+    assert _job_model(planned["job"]) == _job_model(JOB)     # the table held exactly the paper's job
     nc = page.locator("#nc").inner_text()
     first_move = next(line for line in nc.splitlines() if line.startswith("MOVJ"))
     assert first_move.startswith("MOVJ C1=0.0 C2=-45.0281"), first_move
@@ -91,7 +99,7 @@ def test_enter_the_paper_job_through_the_table_and_plan(page, server):
     assert shots.state(page)["duration"] == pytest.approx(api["summary"]["cycle_time_s"])
 
 
-def test_download_links_resolve(page, server):
+def test_download_links_resolve(page, server, planned):
     for k, magic in (("program", b"// paper_box"), ("mcap", b"\x89MCAP0\r\n"), ("csv", b"t_s,q1_deg"), ("plot", b"\x89PNG")):
         href = page.get_attribute(f"#dl-{k}", "href")
         r = httpx.get(server + href, timeout=60)
@@ -99,7 +107,7 @@ def test_download_links_resolve(page, server):
         assert page.get_attribute(f"#dl-{k}", "download")
 
 
-def test_time_slider_moves_the_arm_along_the_plan(page, server):
+def test_time_slider_moves_the_arm_along_the_plan(page, server, planned):
     csv = httpx.get(server + page.get_attribute("#dl-csv", "href")).text.strip().splitlines()
     rows = np.array([[float(x) for x in line.split(",")] for line in csv[1:]])
     page.focus("#time")
@@ -119,7 +127,7 @@ def test_time_slider_moves_the_arm_along_the_plan(page, server):
     assert "t = " in page.locator("#time-label").inner_text()
 
 
-def test_configuration_table_is_table6_and_a_click_shows_the_ghost(page, server):
+def test_configuration_table_is_table6_and_a_click_shows_the_ghost(page, server, planned):
     page.click('#wps tr[data-wp="0"] td:first-child')
     shots.wait_idle(page)
     api = httpx.post(server + "/v1/ik", json={"robot": "lai6r", "tool_mm": 10, "xyz_mm": [220, 0, 830], "noa": NOA,
@@ -134,6 +142,8 @@ def test_configuration_table_is_table6_and_a_click_shows_the_ghost(page, server)
         got = [float(rows.nth(i).locator("td").nth(4 + j).inner_text()) for j in range(6)]
         assert np.all(np.abs(np.array(got) - paper_deg) <= [1e-3, 1e-3, 1e-3, 1e-3, 1e-2, 1e-3]), (i, got)
         np.testing.assert_allclose(got, api["branches"][i]["joints_deg"], rtol=0, atol=5.001e-5)   # shown to 4 decimals
+        flags = rows.nth(i).locator("td").nth(13).inner_text()
+        assert ("near wrist" in flags) == (abs(paper_deg[4]) < 5.0), (i, flags)   # theta5 0.13 deg at U-L-N/F
     assert not shots.state(page)["ghost"]["visible"]
     rows.nth(2).click()
     st = shots.state(page)
@@ -143,7 +153,7 @@ def test_configuration_table_is_table6_and_a_click_shows_the_ghost(page, server)
     assert "picked" in rows.nth(2).get_attribute("class")
 
 
-def test_screenshot_is_not_blank(page, tmp_path):
+def test_screenshot_is_not_blank(page, tmp_path, planned):
     from PIL import Image
     png = page.locator("#view").screenshot()
     img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
@@ -156,7 +166,7 @@ def test_screenshot_is_not_blank(page, tmp_path):
     assert 0 < full <= shots.MAX_PNG_BYTES
 
 
-def test_drag_the_gizmo_updates_the_table(page):
+def test_drag_the_gizmo_updates_the_table(page, planned):
     page.click('#wps tr[data-wp="1"] td:first-child')
     shots.wait_idle(page)
     before = shots.state(page)["job"]["waypoints"][1]["xyz_mm"]
@@ -181,7 +191,7 @@ def test_drag_the_gizmo_updates_the_table(page):
                                                            "all_branches": True}).json()["branches"][0]["joints_deg"])
 
 
-def test_non_orthonormal_noa_is_reported_beside_its_cell(page):
+def test_non_orthonormal_noa_is_reported_beside_its_cell(page, planned):
     shots.type_into(shots.cell(page, 3, "orient"), "1 0 0 | 0.02 0.99 x | 0 0 1")      # does not parse: caught here
     shots.plan(page)
     slot = page.locator('#wps tr[data-wp="3"] .err[data-e="orient"]')
