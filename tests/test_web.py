@@ -143,7 +143,7 @@ def test_configuration_table_is_table6_and_a_click_shows_the_ghost(page, server,
         assert np.all(np.abs(np.array(got) - paper_deg) <= [1e-3, 1e-3, 1e-3, 1e-3, 1e-2, 1e-3]), (i, got)
         np.testing.assert_allclose(got, api["branches"][i]["joints_deg"], rtol=0, atol=5.001e-5)   # shown to 4 decimals
         flags = rows.nth(i).locator("td").nth(13).inner_text()
-        assert ("near wrist" in flags) == (abs(paper_deg[4]) < 5.0), (i, flags)   # theta5 0.13 deg at U-L-N/F
+        assert ("≈ wrist" in flags) == (abs(paper_deg[4]) < 5.0), (i, flags)   # theta5 0.13 deg at U-L-N/F
     assert not shots.state(page)["ghost"]["visible"]
     rows.nth(2).click()
     st = shots.state(page)

@@ -35,7 +35,7 @@ export class ConfigTable {
     if (!b.within_limits) tr.classList.add('out');
     const s = b.singular;
     // wrist/shoulder: the solver's own singular cases; near wrist: |θ5| within the planner's warning distance
-    const sing = [s.wrist ? 'wrist' : (s.near_wrist ? 'near wrist' : ''), s.shoulder ? 'shoulder' : ''].filter(Boolean).join(' ');
+    const sing = [s.wrist ? 'wrist' : (s.near_wrist ? '≈ wrist' : ''), s.shoulder ? 'shoulder' : ''].filter(Boolean).join(' ');
     const cells = [String(b.branch + 1), SHORT[b.labels.elbow], SHORT[b.labels.shoulder], SHORT[b.labels.wrist],
       ...b.joints_deg.map(f3),
       b.within_limits ? 'yes' : `no (J${b.outside_limits.map((j) => j + 1).join(', J')})`,
