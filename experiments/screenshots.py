@@ -103,6 +103,14 @@ def enter_job(page, job: dict) -> None:
     wait_idle(page)
 
 
+def import_text(page, text: str) -> None:
+    """Paste a job file's text into the import box (opened if it is not) and import it."""
+    if not page.locator("#import-text").is_visible():
+        page.click("#import-open")
+    page.fill("#import-text", text)
+    page.click("#import-go")
+
+
 def plan(page) -> None:
     page.click("#plan")
     page.wait_for_function("!document.getElementById('plan').disabled", timeout=60_000)

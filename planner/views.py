@@ -111,18 +111,41 @@ def target_matrix(xyz_mm, *, noa=None, rpy_deg=None, quat_wxyz=None) -> np.ndarr
     return make_transform(R, xyz / 1000.0)
 
 
-def work_frame_matrix(work_frame: dict) -> np.ndarray:
-    """``T_base_work`` from a job's ``work_frame`` table ({xyz_mm, rpy_deg | quat_wxyz}); ValueError
-    naming the field otherwise (``work_frame.rpy_deg: ...``)."""
+def _validated(model, data, field: str):
+    """``model.model_validate(data)``; ValueError naming the field as a job file would
+    (``work_frame.rpy_deg: ...``) otherwise."""
     from pydantic import ValidationError
 
-    from .job import Pose, _clean_msg, _loc
+    from .job import _clean_msg, _loc
     try:
-        return Pose.model_validate(work_frame).matrix()
+        return model.model_validate(data)
     except ValidationError as exc:
         e = exc.errors(include_url=False)[0]
         loc = _loc(tuple(x for x in e["loc"] if not (isinstance(x, str) and x.startswith("function-"))))
-        raise ValueError(f"work_frame{'.' + loc if loc else ''}: {_clean_msg(e['msg'])}") from None
+        raise ValueError(f"{field}{'.' + loc if loc else ''}: {_clean_msg(e['msg'])}") from None
+
+
+def work_frame_matrix(work_frame: dict) -> np.ndarray:
+    """``T_base_work`` from a job's ``work_frame`` table ({xyz_mm, rpy_deg | quat_wxyz}); ValueError
+    naming the field otherwise (``work_frame.rpy_deg: ...``)."""
+    from .job import Pose
+    return _validated(Pose, work_frame, "work_frame").matrix()
+
+
+def tool_load_args(tool_mm: float | None = None, tool: dict | None = None) -> dict:
+    """Keyword arguments of ``robots.load`` for a tool given as a length (``tool_mm``) or as a
+    job's ``tool`` table ({length_mm} or {xyz_mm, rpy_deg | quat_wxyz}); ValueError naming the
+    field otherwise."""
+    from .job import Tool
+    if tool is None:
+        return {} if tool_mm is None else {"tool_length_mm": tool_mm}
+    if tool_mm is not None:
+        raise ValueError("tool: give tool_mm or tool, not both")
+    t = _validated(Tool, tool, "tool")
+    T = t.T_flange_tcp()
+    if T is not None:
+        return {"T_flange_tcp": T}
+    return {} if t.length_mm is None else {"tool_length_mm": t.length_mm}
 
 
 def robot_view(robot) -> dict:

@@ -164,3 +164,26 @@ def json_loads_importmap(html: str) -> dict:
     import json
     import re
     return json.loads(re.search(r'<script type="importmap">(.*?)</script>', html, re.S).group(1))["imports"]
+
+
+def test_ik_fk_and_urdf_take_a_tool_transform(client):
+    import robots
+    from kinematics.transforms import make_transform, rpy_to_matrix
+    from kinematics.pinocchio_model import urdf
+    tool = {"xyz_mm": [0, 30, 120], "rpy_deg": [0, 20, 0]}
+    T = make_transform(rpy_to_matrix(np.radians(tool["rpy_deg"])), np.array(tool["xyz_mm"]) / 1000)
+    r = robots.load("kuka_kr6_r700_sixx", T_flange_tcp=T)
+    fk = client.post("/v1/fk", json={"robot": r.name, "tool": tool, "joints_deg": [10, -80, 90, 20, 30, 40]}).json()
+    import kinematics
+    np.testing.assert_allclose(fk["T_base_tcp"], kinematics.fk(r, np.radians([10, -80, 90, 20, 30, 40])), atol=1e-12)
+    ik = client.post("/v1/ik", json={"robot": r.name, "tool": tool, "xyz_mm": fk["xyz_mm"],
+                                     "noa": fk["noa"]["n"] + fk["noa"]["o"] + fk["noa"]["a"]}).json()
+    assert any(np.allclose(s["joints_deg"], [10, -80, 90, 20, 30, 40], atol=1e-6) for s in ik["solutions"])
+    u = client.get(f"/v1/robots/{r.name}/urdf", params={"tool_xyz_mm": "0,30,120", "tool_rpy_deg": "0,20,0"})
+    assert u.status_code == 200 and u.text == urdf(r)
+    bad = client.post("/v1/ik", json={"robot": r.name, "tool": {"length_mm": 5, "rpy_deg": [0, 0, 0]}, "xyz_mm": [1, 2, 3],
+                                      "rpy_deg": [0, 0, 0]})
+    assert bad.status_code == 422 and bad.json()["detail"].startswith("tool: give either length_mm or a transform")
+    both = client.post("/v1/fk", json={"robot": r.name, "tool": tool, "tool_mm": 5, "joints_deg": [0] * 6})
+    assert both.status_code == 422 and both.json()["detail"] == "tool: give tool_mm or tool, not both"
+    assert client.get(f"/v1/robots/{r.name}/urdf", params={"tool_xyz_mm": "0,x"}).status_code == 422

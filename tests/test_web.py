@@ -247,3 +247,41 @@ def test_import_a_toml_job(page):
     page.click("#import-go")
     page.wait_for_function("document.querySelector('[data-err=\"import\"]').textContent !== ''")
     assert "cannot parse the TOML" in page.locator('[data-err="import"]').inner_text()
+
+
+def test_an_imported_tool_transform_is_drawn_and_solved_with(page, server):
+    """A job whose tool is a flange->TCP transform: the configuration table solves with that tool
+    and the ghost drawn from the URDF puts that TCP on the target (the work frame included)."""
+    import robots
+    import tomllib
+
+    from kinematics.transforms import make_transform, rpy_to_matrix
+    tool = {"xyz_mm": [0.0, 30.0, 120.0], "rpy_deg": [0.0, 20.0, 0.0]}
+    job = {"name": "tooljob", "robot": "kuka_kr6_r700_sixx", "tool": tool,
+           "work_frame": {"xyz_mm": [300.0, 0.0, 200.0], "rpy_deg": [0.0, 0.0, 30.0]},
+           "waypoints": [{"xyz_mm": [100.0, 50.0, 150.0], "rpy_deg": [180.0, 0.0, 0.0]}]}
+    text = "\n".join(['name = "tooljob"', 'robot = "kuka_kr6_r700_sixx"', "[tool]", "xyz_mm = [0.0, 30.0, 120.0]",
+                      "rpy_deg = [0.0, 20.0, 0.0]", "[work_frame]", "xyz_mm = [300.0, 0.0, 200.0]",
+                      "rpy_deg = [0.0, 0.0, 30.0]", "[[waypoints]]", "xyz_mm = [100.0, 50.0, 150.0]",
+                      "rpy_deg = [180.0, 0.0, 0.0]"])
+    assert tomllib.loads(text) == job
+    shots.import_text(page, text)
+    page.wait_for_function("window.sixr.state().robot === 'kuka_kr6_r700_sixx'")
+    page.click('#wps tr[data-wp="0"] td:first-child')
+    shots.wait_idle(page)
+    st = shots.state(page)
+    assert st["ik"]["index"] == 0
+    T_flange_tcp = make_transform(rpy_to_matrix(np.radians(tool["rpy_deg"])), np.array(tool["xyz_mm"]) / 1000)
+    r = robots.load("kuka_kr6_r700_sixx", T_flange_tcp=T_flange_tcp)
+    T_base_work = make_transform(rpy_to_matrix(np.radians([0, 0, 30])), np.array([0.3, 0.0, 0.2]))
+    target = T_base_work @ make_transform(rpy_to_matrix(np.radians([180, 0, 0])), np.array([0.1, 0.05, 0.15]))
+    import kinematics
+    rows = page.locator("#cfgs tbody tr")
+    assert rows.count() >= 1
+    rows.nth(0).click()
+    ghost = shots.state(page)["ghost"]
+    np.testing.assert_allclose(kinematics.fk(r, np.radians(ghost["joints_deg"])), target, atol=1e-9)   # solved with the tool
+    np.testing.assert_allclose(ghost["tcp_m"], target[:3, 3], atol=1e-6)                                # and drawn with it
+    shots.import_text(page, (ROOT / "experiments/jobs/paper_box.toml").read_text())   # back to the paper job
+    page.wait_for_function("window.sixr.state().robot === 'lai6r'")
+    shots.wait_idle(page)

@@ -50,15 +50,21 @@ class _Req(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+_TOOL = Field(None, description="the tool as in a job file: {length_mm} or {xyz_mm, rpy_deg | quat_wxyz} (flange -> TCP); "
+                               "instead of tool_mm")
+
+
 class FkRequest(_Req):
     robot: str
     tool_mm: float | None = None
+    tool: dict | None = _TOOL
     joints_deg: list[float] = Field(min_length=6, max_length=6)
 
 
 class IkRequest(_Req):
     robot: str
     tool_mm: float | None = None
+    tool: dict | None = _TOOL
     xyz_mm: list[float] = Field(min_length=3, max_length=3)
     noa: list[float] | None = Field(None, min_length=9, max_length=9, description="nx ny nz ox oy oz ax ay az")
     rpy_deg: list[float] | None = Field(None, min_length=3, max_length=3)
@@ -140,7 +146,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     import robots as robot_lib
 
     from ..job import parse_job
-    from ..views import fk_view, ik_view, robot_view, target_matrix, work_frame_matrix
+    from ..views import fk_view, ik_view, robot_view, target_matrix, tool_load_args, work_frame_matrix
     from . import work
     from .store import JobStore
 
@@ -200,11 +206,12 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     async def value_error(request, exc):
         return JSONResponse({"detail": str(exc)}, status_code=422)
 
-    def _robot(name, tool_mm=None):
+    def _robot(name, tool_mm=None, tool=None):
         if name not in robot_lib.names():   # library names only: never a path on the server
             raise HTTPException(404, f"robot {name!r} is not in the library (known: {', '.join(robot_lib.names())})")
+        kw = tool_load_args(tool_mm, tool)
         try:
-            return robot_lib.load(name, tool_length_mm=tool_mm)
+            return robot_lib.load(name, **kw)
         except robot_lib.RobotFileError as exc:
             raise HTTPException(404 if "not in the library" in str(exc) else 422, str(exc)) from None
 
@@ -269,11 +276,11 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
 
     @app.post(f"{API}/fk", responses=_errors(400, 404, 413, 422))
     def fk(req: FkRequest):
-        return fk_view(_robot(req.robot, req.tool_mm), req.joints_deg)
+        return fk_view(_robot(req.robot, req.tool_mm, req.tool), req.joints_deg)
 
     @app.post(f"{API}/ik", responses=_errors(400, 404, 413, 422))
     def ik(req: IkRequest):
-        robot = _robot(req.robot, req.tool_mm)
+        robot = _robot(req.robot, req.tool_mm, req.tool)
         T = target_matrix(req.xyz_mm, noa=req.noa, rpy_deg=req.rpy_deg, quat_wxyz=req.quat_wxyz)
         if req.work_frame is not None:   # ui (issue 7): waypoints are in the job's work frame
             T = work_frame_matrix(req.work_frame) @ T

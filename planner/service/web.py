@@ -4,7 +4,7 @@
 
 - ``GET /`` the page (``web/index.html``) and ``/web/...`` its static files (ES modules, CSS and
   the vendored three.js / urdf-loader, see ``web/README.md``); nothing is fetched from a CDN;
-- ``GET /v1/robots/{name}/urdf?tool_mm=`` the robot's URDF (:func:`kinematics.pinocchio_model.urdf`,
+- ``GET /v1/robots/{name}/urdf?tool_mm=`` (or ``tool_xyz_mm=&tool_rpy_deg=``) the robot's URDF (:func:`kinematics.pinocchio_model.urdf`,
   the arm the page draws; joint values are ``urdf_joint_map @ q`` of ``GET /v1/robots/{name}``);
 - ``GET /v1/profiles`` the built-in weight profiles, ``GET /v1/dialects`` the NC dialects;
 - ``POST /v1/job-import`` a job file's text (TOML or JSON) -> the job as JSON, parsed, not validated
@@ -27,9 +27,16 @@ class ImportRequest(BaseModel):
     format: Literal["toml", "json"] = "toml"
 
 
+def _numbers(field: str, text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(f"{field}: expected comma-separated numbers, got {text!r}") from None
+
+
 def mount_web(app, robot_for, api: str = "/v1") -> None:
-    """Add the page and its endpoints to ``app``; ``robot_for(name, tool_mm)`` resolves a library
-    robot (404/422 as the other endpoints)."""
+    """Add the page and its endpoints to ``app``; ``robot_for(name, tool_mm, tool)`` resolves a
+    library robot with its tool (404/422 as the other endpoints)."""
     from fastapi import Query
     from fastapi.responses import FileResponse, Response
     from fastapi.staticfiles import StaticFiles
@@ -38,9 +45,14 @@ def mount_web(app, robot_for, api: str = "/v1") -> None:
 
     @app.get(f"{api}/robots/{{name}}/urdf", response_class=Response,
              responses={200: {"content": {"application/xml": {}}, "description": "URDF text"}, **_errors(404, 422)})
-    def robot_urdf(name: str, tool_mm: float | None = Query(None, description="tool length, mm (default: the robot's)")):
+    def robot_urdf(name: str, tool_mm: float | None = Query(None, description="tool length, mm (default: the robot's)"),
+                   tool_xyz_mm: str | None = Query(None, description="a tool transform instead: 'x,y,z' (mm) ..."),
+                   tool_rpy_deg: str | None = Query(None, description="... with 'r,p,y' (deg) ..."),
+                   tool_quat_wxyz: str | None = Query(None, description="... or 'w,x,y,z'")):
         from kinematics.pinocchio_model import urdf
-        return Response(urdf(robot_for(name, tool_mm)), media_type="application/xml")
+        parts = {"xyz_mm": tool_xyz_mm, "rpy_deg": tool_rpy_deg, "quat_wxyz": tool_quat_wxyz}
+        tool = {k: _numbers(f"tool_{k}", v) for k, v in parts.items() if v is not None} or None
+        return Response(urdf(robot_for(name, tool_mm, tool)), media_type="application/xml")
 
     @app.get(f"{api}/profiles")
     def profiles():

@@ -22,10 +22,18 @@ async function call(method, path, body) {
   return data;
 }
 
+function toolQuery(tool) {
+  if (tool == null) return '';
+  if (typeof tool === 'number') return `?tool_mm=${tool}`;
+  const q = Object.entries(tool).filter(([, v]) => v != null).map(([k, v]) => `tool_${k}=${encodeURIComponent(v.join(','))}`);
+  return q.length ? `?${q.join('&')}` : '';
+}
+
 export const api = {
   robots: () => call('GET', '/v1/robots'),
   robot: (name) => call('GET', `/v1/robots/${encodeURIComponent(name)}`),
-  urdf: (name, toolMm) => call('GET', `/v1/robots/${encodeURIComponent(name)}/urdf` + (toolMm == null ? '' : `?tool_mm=${toolMm}`)),
+  // tool: null (the robot's default), a length in mm, or a job's tool transform {xyz_mm, rpy_deg | quat_wxyz}
+  urdf: (name, tool) => call('GET', `/v1/robots/${encodeURIComponent(name)}/urdf` + toolQuery(tool)),
   profiles: () => call('GET', '/v1/profiles'),
   dialects: () => call('GET', '/v1/dialects'),
   fk: (body) => call('POST', '/v1/fk', body),

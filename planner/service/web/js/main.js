@@ -97,7 +97,6 @@ async function loadJob(job) {
   const tool = job.tool || {};
   state.toolTransform = tool.length_mm == null && (tool.xyz_mm || tool.rpy_deg || tool.quat_wxyz) ? tool : null;
   $('tool').disabled = !!state.toolTransform;
-  if (state.toolTransform) fieldError('tool', 'tool: a full flange->TCP transform (kept as imported; the view draws the default tool)');
   if (job.profile) ensureProfile(job.profile);
   for (const p of Object.keys(job.weights || {})) ensureProfile(p);
   if (job.profile) $('profile').value = job.profile;
@@ -106,6 +105,7 @@ async function loadJob(job) {
   $('tool').value = tool.length_mm ?? '';
   table.load(job.waypoints || []);
   await robotChanged({ keepTool: true });
+  if (state.toolTransform) fieldError('tool', 'tool: a flange->TCP transform from the imported job (drawn and planned as given)');
 }
 
 function ensureProfile(name) {
@@ -131,7 +131,7 @@ async function robotChanged({ keepTool = false } = {}) {
 
 async function reloadUrdf() {
   const tool = $('tool').value.trim();
-  state.urdfText = await api.urdf(state.robot.name, tool === '' || state.toolTransform ? null : Number(tool));
+  state.urdfText = await api.urdf(state.robot.name, state.toolTransform || (tool === '' ? null : Number(tool)));
   const reach = state.robot.dh.reduce((s, r) => s + Math.abs(r.a_mm) + Math.abs(r.b_mm), 0) / 1000;
   view.setRobot(state.urdfText, state.robot.urdf_joint_map, reach);
   const start = nums($('start').value);
@@ -198,7 +198,8 @@ async function ikOnce() {
   if (kind === 'approach') { configs.clear('approach-only target: the planner samples the rotation about the tool axis'); return; }
   const { job } = readJob();
   const body = { robot: job.robot, xyz_mm: wp.xyz_mm, all_branches: true, work_frame: job.work_frame };
-  if (job.tool && job.tool.length_mm != null) body.tool_mm = job.tool.length_mm;
+  if (state.toolTransform) body.tool = state.toolTransform;
+  else if (job.tool && job.tool.length_mm != null) body.tool_mm = job.tool.length_mm;
   body[kind] = kind === 'noa' ? [...wp.noa.n, ...wp.noa.o, ...wp.noa.a] : wp[kind];
   busy(1);
   try {
