@@ -2,7 +2,8 @@
 
 Service: a real `sixr serve` process on loopback; a fixed number of synchronous `POST /v1/plan`
 requests of the paper job from a fixed number of concurrent httpx async clients (4 and 8):
-requests/s, p50/p99 latency, errors, and the CPU time per request of the service's main
+requests/s, p50/p99 latency over persistent connections (each opened by an untimed request),
+errors, and the CPU time per request of the service's main
 process, of its planning workers and of the load generator (from /proc: on two cores they
 compete); baseline: `GET /v1/health` under the same load (the HTTP floor).
 Batch: `sixr batch`'s run_batch of N generated jobs with 1 and 2 worker processes (speed-up).
@@ -37,6 +38,10 @@ async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, in
     lat, errors = [], 0
     sem = asyncio.Semaphore(conc)
     async with httpx.AsyncClient(timeout=60) as client:
+        # steady state: each client's connection is opened by an untimed request first (a new
+        # client's first requests were seen at ~100 ms, 4 of 300 samples: the whole p99)
+        await asyncio.gather(*[client.post(url, json=body) if body is not None else client.get(url) for _ in range(conc)])
+
         async def one():
             nonlocal errors
             async with sem:
