@@ -154,6 +154,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     ctx = multiprocessing.get_context("spawn")    # never fork a process that runs threads
     progress_q = ctx.Queue()
     progress: dict[str, dict] = {}                # job id -> {"stage", "fraction"} while it runs
+    progress_lock = threading.Lock()
     pools: list[ProcessPoolExecutor] = []
 
     def new_pool() -> ProcessPoolExecutor:
@@ -169,13 +170,16 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         """Stages reported by the workers; the first one marks the job running (a worker has it)."""
         while (item := progress_q.get()) is not None:
             jid, stage, fraction = item
-            if jid in progress:
-                if progress[jid]["stage"] == "queued":
-                    try:
-                        db.submit(store.start, jid)
-                    except RuntimeError:   # shutting down
-                        return
+            with progress_lock:   # the job may finish (and leave ``progress``) meanwhile
+                cur = progress.get(jid)
+                if cur is None:
+                    continue
                 progress[jid] = {"stage": stage, "fraction": fraction}
+            if cur["stage"] == "queued":
+                try:
+                    db.submit(store.start, jid)
+                except RuntimeError:   # shutting down
+                    return
     reader = threading.Thread(target=read_progress, name="sixr-progress", daemon=True)
     reader.start()
 
@@ -330,7 +334,8 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
                     store.fail(jid, f"{type(exc).__name__}: {exc}")
                 finally:
                     _release()
-                    progress.pop(jid, None)
+                    with progress_lock:
+                        progress.pop(jid, None)
             db.submit(record)
         try:
             fut = _submit(work.plan_job, body, str(store.artifact_root(jid)), jid=jid)
