@@ -285,3 +285,31 @@ def test_an_imported_tool_transform_is_drawn_and_solved_with(page, server):
     shots.import_text(page, (ROOT / "experiments/jobs/paper_box.toml").read_text())   # back to the paper job
     page.wait_for_function("window.sixr.state().robot === 'lai6r'")
     shots.wait_idle(page)
+
+
+def test_rotate_the_gizmo_updates_the_orientation(page, planned):
+    """Rotate mode: dragging along the ring about the target's own z turns its n and o about a,
+    keeps a and the position, and the table shows the new orthonormal frame."""
+    page.click('#wps tr[data-wp="2"] td:first-child')
+    page.click("#gz-rotate")
+    shots.wait_idle(page)
+    before = shots.state(page)["job"]["waypoints"][2]
+    pts = page.evaluate("window.sixr.gizmoHandle()")["zRing"]
+    page.mouse.move(*pts[0])
+    page.mouse.down()
+    for k in range(1, 21):   # along the ring, 45 -> 75 deg
+        seg, f = (0, k / 10) if k <= 10 else (1, (k - 10) / 10)
+        page.mouse.move(pts[seg][0] + f * (pts[seg + 1][0] - pts[seg][0]), pts[seg][1] + f * (pts[seg + 1][1] - pts[seg][1]))
+    page.mouse.up()
+    shots.wait_idle(page)
+    page.click("#gz-move")
+    after = shots.state(page)["job"]["waypoints"][2]
+    np.testing.assert_allclose(after["xyz_mm"], before["xyz_mm"], atol=1e-6)
+    R0 = np.column_stack([before["noa"][k] for k in "noa"])
+    R1 = np.column_stack([after["noa"][k] for k in "noa"])
+    np.testing.assert_allclose(R1.T @ R1, np.eye(3), atol=1e-9)
+    np.testing.assert_allclose(R1[:, 2], R0[:, 2], atol=1e-6)                 # a: the axis turned about
+    angle = np.degrees(np.arccos(np.clip(R0[:, 0] @ R1[:, 0], -1, 1)))
+    assert 5 < angle < 60, angle                                               # n turned by a visible amount
+    shots.type_into(shots.cell(page, 2, "orient"), shots.noa_text(JOB["waypoints"][2]["noa"]))   # restore
+    shots.wait_idle(page)

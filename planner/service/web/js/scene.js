@@ -225,5 +225,12 @@ View.prototype.gizmoHandle = function gizmoHandle() {
   const unit = factor * this.gizmo.size / 4;
   const rect = this.renderer.domElement.getBoundingClientRect();
   const toScreen = (v) => { const s = v.clone().project(cam); return [rect.left + (s.x + 1) / 2 * rect.width, rect.top + (1 - s.y) / 2 * rect.height]; };
-  return { centre: toScreen(p), xArrow: toScreen(p.clone().add(new THREE.Vector3(0.45 * unit, 0, 0))), xAxisEnd: toScreen(p.clone().add(new THREE.Vector3(0.9 * unit, 0, 0))) };
+  // points on the rotate gizmo's ring about the target's own z axis (local space), at 45, 60, 75 deg
+  // (away from where the x and y rings cross it)
+  const q = new THREE.Quaternion();
+  obj.getWorldQuaternion(q);
+  const ring = (deg) => toScreen(p.clone().add(new THREE.Vector3(0.5 * unit * Math.cos(deg * Math.PI / 180),
+    0.5 * unit * Math.sin(deg * Math.PI / 180), 0).applyQuaternion(q)));
+  return { centre: toScreen(p), xArrow: toScreen(p.clone().add(new THREE.Vector3(0.45 * unit, 0, 0))), xAxisEnd: toScreen(p.clone().add(new THREE.Vector3(0.9 * unit, 0, 0))),
+    zRing: [ring(45), ring(60), ring(75)] };
 };
