@@ -2,8 +2,8 @@
 
 Planning is CPU-bound Python and numpy on small arrays, so threads in one process share one
 GIL (~30 plans/s on two cores, measured); the service therefore plans in a pool of worker
-processes. Each function takes the request as a dict, plans, writes into the job's folder and
-returns a dict; an error caused by the job comes back as ``{"error": text}`` (our exception
+processes. Each function takes the request as a dict, plans (writing the job's files when it is
+given a folder) and returns a dict; an error caused by the job comes back as ``{"error": text}`` (our exception
 types carry structured fields that do not survive pickling, the text does), any other
 exception propagates as a bug.
 """
