@@ -33,9 +33,19 @@ sys.path.insert(0, str(ROOT))
 from serving import children, cpu_s, serve  # noqa: E402
 
 
-async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, int]:
+def server_total_s(headers) -> float | None:
+    """The service's own time for a request (its Server-Timing ``total``), s."""
+    for part in headers.get("server-timing", "").split(","):
+        name, _, dur = part.strip().partition(";dur=")
+        if name == "total" and dur:
+            return float(dur) / 1e3
+    return None
+
+
+async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, int, np.ndarray]:
+    """(requests/s, client latencies s, errors, the service's own times s where it reports them)."""
     import httpx
-    lat, errors = [], 0
+    lat, errors, svc = [], 0, []
     sem = asyncio.Semaphore(conc)
     async with httpx.AsyncClient(timeout=60) as client:
         # steady state: each client's connection is opened by an untimed request first (a new
@@ -50,10 +60,12 @@ async def load(url: str, body, n: int, conc: int) -> tuple[float, np.ndarray, in
                 lat.append(time.perf_counter() - t0)
                 if r.status_code != 200:
                     errors += 1
+                if (t := server_total_s(r.headers)) is not None:
+                    svc.append(t)
         t0 = time.perf_counter()
         await asyncio.gather(*[one() for _ in range(n)])
         wall = time.perf_counter() - t0
-    return n / wall, np.array(lat), errors
+    return n / wall, np.array(lat), errors, np.array(svc)
 
 
 def bench_service(n_req: int, concs) -> None:
@@ -66,20 +78,24 @@ def bench_service(n_req: int, concs) -> None:
 
         def measured(name, url, body, conc):
             c0, w0, s0 = cpu_s(srv.proc.pid), sum(map(cpu_s, workers)), time.process_time()
-            rps, lat, err = asyncio.run(load(url, body, n_req, conc))
+            rps, lat, err, svc = asyncio.run(load(url, body, n_req, conc))
             cpu = [(cpu_s(srv.proc.pid) - c0) / n_req, (sum(map(cpu_s, workers)) - w0) / n_req,
                    (time.process_time() - s0) / n_req]
-            rows.append((name, conc, rps, lat, err, cpu))
+            rows.append((name, conc, rps, lat, err, cpu, svc))
         for conc in concs:
             measured("GET /v1/health (baseline)", f"{base}/health", None, conc)
             measured("POST /v1/plan paper_box", f"{base}/plan", {"job": job}, conc)
     print(f"\n{n_req} requests per row, loopback; CPU ms per request: service main process / planning workers / client")
-    print(f"{'request':<28} {'clients':>7} {'req/s':>8} {'x base':>7} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7} {'CPU main/work/client':>22}")
+    print("svc p50/p99: the service's own time (its Server-Timing total: from the request's arrival in the endpoint to")
+    print("the commit); the rest of the client's latency is HTTP, the event loop and the machine")
+    print(f"{'request':<28} {'clients':>7} {'req/s':>8} {'x base':>7} {'p50 ms':>8} {'p99 ms':>8} {'svc p50/p99':>12} "
+          f"{'errors':>7} {'CPU main/work/client':>22}")
     base_rps = {}
-    for name, conc, rps, lat, err, cpu in rows:
+    for name, conc, rps, lat, err, cpu, svc in rows:
         base_rps.setdefault(conc, rps)
+        own = f"{np.percentile(svc, 50) * 1e3:.1f}/{np.percentile(svc, 99) * 1e3:.1f}" if len(svc) else "-"
         print(f"{name:<28} {conc:>7} {rps:>8.1f} {rps / base_rps[conc]:>7.3f} {np.percentile(lat, 50) * 1e3:>8.1f} "
-              f"{np.percentile(lat, 99) * 1e3:>8.1f} {err:>7} {' / '.join(f'{c * 1e3:.2f}' for c in cpu):>22}")
+              f"{np.percentile(lat, 99) * 1e3:>8.1f} {own:>12} {err:>7} {' / '.join(f'{c * 1e3:.2f}' for c in cpu):>22}")
 
 
 def bench_batch(n_jobs: int) -> None:

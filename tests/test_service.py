@@ -370,3 +370,12 @@ def test_a_store_from_before_the_stored_texts_is_migrated(tmp_path):
     assert store.get("old")["summary"] == {"ok": True} and store.stored_text("old", "program") is None
     store.record("new", {}, status="done", created=1, started=1, summary={}, program="G90;", plan_json="{}")
     assert store.stored_text("new", "program") == "G90;"
+
+
+def test_sync_plan_reports_where_its_time_went(client):
+    import re
+    r = client.post("/v1/plan", json={"job": JOB})
+    parts = dict(re.findall(r"(\w+);dur=([0-9.]+)", r.headers["server-timing"]))
+    assert set(parts) == {"plan", "queue", "store", "total"}
+    v = {k: float(x) for k, x in parts.items()}
+    assert 0 < v["plan"] <= v["total"] and v["plan"] + v["queue"] + v["store"] == pytest.approx(v["total"], abs=0.05)

@@ -295,6 +295,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
 
     @app.post(f"{API}/plan", responses=_errors(400, 413, 422, 503, 504))
     async def plan_sync(req: PlanRequest):
+        t0 = time.perf_counter()
         _job(req.job)   # validate before queueing: 4xx with the CLI's text
         jid, created = store.new_id(), time.time()
         body, out = req.model_dump(), store.artifact_root(jid)
@@ -303,9 +304,17 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
         except HTTPException as exc:
             await _db(store.record, jid, body, status="failed", created=created, started=created, error=str(exc.detail))
             raise
+        t1 = time.perf_counter()
         await _db(store.record, jid, body, status="done", created=created, started=created, summary=res["summary"],
                   artifact_dir=out, program=res["program"], plan_json=res["plan_json"])
-        return {"id": jid, "summary": res["summary"], "program": res["program"], "artifacts": _links(jid)}
+        t2 = time.perf_counter()
+        # where the time went (W3C Server-Timing, ms): planning in the worker, waiting for and
+        # talking to it, the durable commit, all of it inside the service
+        plan_ms = res["worker_s"] * 1e3
+        timing = (f"plan;dur={plan_ms:.2f}, queue;dur={(t1 - t0) * 1e3 - plan_ms:.2f}, "
+                  f"store;dur={(t2 - t1) * 1e3:.2f}, total;dur={(t2 - t0) * 1e3:.2f}")
+        return JSONResponse({"id": jid, "summary": res["summary"], "program": res["program"], "artifacts": _links(jid)},
+                            headers={"server-timing": timing})
 
     @app.post(f"{API}/jobs", status_code=202, responses=_errors(400, 413, 422, 503))
     async def submit(req: PlanRequest):

@@ -53,6 +53,7 @@ def plan_job(req: dict, out_dir: str | None, *, jid: str | None = None) -> dict:
     from ..export import plan_json
     from ..job import parse_job
     from ..pipeline import plan, write_outputs
+    t0 = time.perf_counter()
     try:
         job = parse_job(req["job"])
         p = plan(job, profile=req.get("profile"), mode=req.get("mode", "ptp"), dialect=req.get("dialect", "syntec"),
@@ -71,6 +72,7 @@ def plan_job(req: dict, out_dir: str | None, *, jid: str | None = None) -> dict:
     out = {"summary": summary, "program": p.program_text}
     if out_dir is None:
         out["plan_json"] = plan_json(p)
+    out["worker_s"] = time.perf_counter() - t0
     return out
 
 
