@@ -379,3 +379,17 @@ def test_sync_plan_reports_where_its_time_went(client):
     assert set(parts) == {"plan", "queue", "store", "total"}
     v = {k: float(x) for k, x in parts.items()}
     assert 0 < v["plan"] <= v["total"] and v["plan"] + v["queue"] + v["store"] == pytest.approx(v["total"], abs=0.05)
+
+
+def test_delete_cancels_a_queued_job(tmp_path, make_client):
+    import bench_timing
+    c = make_client(tmp_path / "d", workers=1)
+    first = c.post("/v1/jobs", json={"job": bench_timing.grid_job(1500)}).json()["id"]
+    rest = [c.post("/v1/jobs", json={"job": JOB}).json()["id"] for _ in range(3)]
+    r = c.delete(f"/v1/jobs/{rest[-1]}")          # still waiting in the service's queue: cancelled
+    assert r.status_code == 200 and r.json() == {"id": rest[-1], "deleted": True}
+    assert c.get(f"/v1/jobs/{rest[-1]}").status_code == 404
+    r = c.delete(f"/v1/jobs/{first}")             # running: it finishes first
+    assert r.status_code == 409 and "wait for it to finish" in r.json()["detail"]
+    assert _wait(c, first, timeout_s=60)["status"] == "done"
+    assert all(_wait(c, j, timeout_s=60)["status"] == "done" for j in rest[:-1])

@@ -165,6 +165,8 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
     new_pool()
     db = ThreadPoolExecutor(max_workers=1, thread_name_prefix="sixr-store")   # commits (fsync) off the loop
     slots = threading.BoundedSemaphore(queue_limit + workers) if queue_limit >= 0 else None
+    queued: dict[str, object] = {}                # async job id -> its pool future, until it ends
+    deleting: set[str] = set()                    # queued jobs whose DELETE cancelled them
 
     def read_progress():
         """Stages reported by the workers; the first one marks the job running (a worker has it)."""
@@ -332,7 +334,10 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
             def record():
                 try:
                     if fut.cancelled():
-                        store.fail(jid, "interrupted: the service stopped before the job ran")
+                        if jid in deleting:   # DELETE /v1/jobs/{id} of a queued job
+                            store.delete(jid)
+                        else:
+                            store.fail(jid, "interrupted: the service stopped before the job ran")
                         return
                     res = fut.result()
                     if "error" in res:
@@ -343,6 +348,8 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
                     store.fail(jid, f"{type(exc).__name__}: {exc}")
                 finally:
                     _release()
+                    queued.pop(jid, None)
+                    deleting.discard(jid)
                     with progress_lock:
                         progress.pop(jid, None)
             db.submit(record)
@@ -352,6 +359,7 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
             _release()
             progress.pop(jid, None)
             raise
+        queued[jid] = fut
         fut.add_done_callback(finished)
         return {"id": jid, "status": "queued", "links": {"self": f"{API}/jobs/{jid}"}}
 
@@ -404,11 +412,19 @@ def create_app(data_dir, *, workers: int = 2, queue_limit: int = 32, max_body_by
 
     @app.delete(f"{API}/jobs/{{jid}}", responses=_errors(404, 409))
     def delete_job(jid: str):
+        """Delete a finished job and its files, or cancel a queued one that no worker has taken
+        yet (409 for a job that is running)."""
         d = store.get(jid)
         if d is None:
             raise HTTPException(404, f"job {jid!r} not found")
+        if d["status"] == "queued" and (fut := queued.get(jid)) is not None:
+            deleting.add(jid)
+            if fut.cancel():               # not yet handed to a worker: it never runs
+                db.submit(lambda: None).result()   # its record (the row's removal) has run
+                return {"id": jid, "deleted": True}
+            deleting.discard(jid)
         if d["status"] in ("queued", "running"):
-            raise HTTPException(409, f"job {jid!r} is {d['status']}: wait for it to finish")
+            raise HTTPException(409, f"job {jid!r} is running (or handed to a worker): wait for it to finish")
         store.delete(jid)
         shutil.rmtree(store.artifact_root(jid), ignore_errors=True)
         return {"id": jid, "deleted": True}
