@@ -6,6 +6,8 @@ requests/s, p50/p99 latency over persistent connections (each opened by an untim
 errors, and the CPU time per request of the service's main
 process, of its planning workers and of the load generator (from /proc: on two cores they
 compete); baseline: `GET /v1/health` under the same load (the HTTP floor).
+Disk: the fsync latency of the temporary folder's disk (the service's data lives there in this
+run), since every synchronous answer waits for one fsync.
 Batch: `sixr batch`'s run_batch of N generated jobs with 1 and 2 worker processes (speed-up).
 
 Run: ``python experiments/bench_service.py [--quick] [--part service|batch|all]`` (``--quick``:
@@ -98,6 +100,27 @@ def bench_service(n_req: int, concs) -> None:
               f"{np.percentile(lat, 99) * 1e3:>8.1f} {own:>12} {err:>7} {' / '.join(f'{c * 1e3:.2f}' for c in cpu):>22}")
 
 
+def bench_fsync(n: int, where: Path) -> None:
+    """The disk's own fsync latency (append 12 kB, fsync; n times, 5 ms apart): a durable answer
+    waits for one, so its tail is the floor of the service's p99."""
+    lat = []
+    with tempfile.TemporaryDirectory(dir=where) as d:
+        fd = os.open(Path(d) / "probe", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+        try:
+            for _ in range(n):
+                os.write(fd, b"x" * 12_000)
+                t0 = time.perf_counter()
+                os.fsync(fd)
+                lat.append(time.perf_counter() - t0)
+                time.sleep(0.005)
+        finally:
+            os.close(fd)
+    ms = np.array(lat) * 1e3
+    print(f"\ndisk fsync (baseline, {n} x 12 kB appends in {where}): p50 {np.percentile(ms, 50):.2f} ms, "
+          f"p99 {np.percentile(ms, 99):.2f} ms, p99.9 {np.percentile(ms, 99.9):.1f} ms, max {ms.max():.1f} ms, "
+          f"{int((ms > 30).sum())} above 30 ms")
+
+
 def bench_batch(n_jobs: int) -> None:
     from bench_timing import grid_job
 
@@ -129,6 +152,7 @@ def main(argv=None) -> int:
     n_req, concs, n_jobs = (20, (4,), 8) if a.quick else (300, (4, 8), 1000)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}")
     if a.part in ("service", "all"):
+        bench_fsync(100 if a.quick else 1500, Path(tempfile.gettempdir()))
         bench_service(n_req, concs)
     if a.part in ("batch", "all"):
         bench_batch(n_jobs)
