@@ -178,6 +178,11 @@ class Tool(_Model):
     rpy_deg: Vec3 | None = None
     quat_wxyz: Vec4 | None = None
     mass_kg: Number | None = Field(None, gt=0.0, description="the tool's mass, kg (the programs' load data)")
+    radius_mm: Number | None = Field(None, gt=0.0, description="collision shape: a cylinder of this radius from the flange "
+                                                              "to the TCP, mm (default 10 mm; planner/cell)")
+    mesh: RobotRef | None = Field(None, description="collision shape: a mesh file (STL, OBJ, DAE) in the flange frame, "
+                                                    "coordinates in mm (x mesh_scale), instead of the cylinder")
+    mesh_scale: Number = Field(1.0, gt=0.0, description="factor from the mesh file's coordinates to mm")
     cog_mm: Vec3 | None = Field(None, description="the tool's centre of gravity in the flange frame, mm (with mass_kg)")
 
     @model_validator(mode="after")
@@ -187,6 +192,8 @@ class Tool(_Model):
             raise ValueError("give either length_mm or a transform (xyz_mm with rpy_deg or quat_wxyz), not both")
         if self.rpy_deg is not None and self.quat_wxyz is not None:
             raise ValueError("give at most one of rpy_deg, quat_wxyz")
+        if self.radius_mm is not None and self.mesh is not None:
+            raise ValueError("give the tool's collision shape as radius_mm (a cylinder) or mesh, not both")
         if (self.mass_kg is None) != (self.cog_mm is None):
             raise ValueError("give the tool's load as mass_kg with cog_mm (its centre of gravity), or neither")
         return self
@@ -265,6 +272,59 @@ class Sampling(_Model):
     movl_step_deg: Number = Field(0.5, gt=0.0, description="orientation interpolation step of movl segments")
 
 
+class Obstacle(_Model):
+    """A fixed object of the cell (:mod:`planner.cell`): a box, cylinder, sphere or mesh at a
+    pose in the work frame (default) or the robot base frame. Sizes are full lengths: a box's
+    edges along its own x, y, z (``size_mm``), a cylinder's ``length_mm`` along its z with
+    ``radius_mm``, a sphere's ``radius_mm``; all centred on ``xyz_mm``. A mesh is in its file's
+    coordinates in mm (times ``scale``), placed by the pose."""
+
+    name: Name = Field(description="unique among the obstacles; every message about it uses it")
+    shape: Literal["box", "cylinder", "sphere", "mesh"]
+    size_mm: Vec3 | None = Field(None, description="box: full edge lengths along its x, y, z, mm")
+    radius_mm: Number | None = Field(None, gt=0.0, description="cylinder, sphere: radius, mm")
+    length_mm: Number | None = Field(None, gt=0.0, description="cylinder: full length along its z, mm")
+    file: RobotRef | None = Field(None, description="mesh: the file (STL, OBJ, DAE), relative to the job file")
+    scale: Number = Field(1.0, gt=0.0, description="mesh: factor from the file's coordinates to mm")
+    xyz_mm: Vec3 = Field([0.0, 0.0, 0.0], description="the centre (box, cylinder, sphere) or the mesh origin, mm")
+    rpy_deg: Vec3 | None = None
+    quat_wxyz: Vec4 | None = None
+    frame: Literal["work", "base"] = Field("work", description="the frame of xyz_mm and the rotation")
+    allowed_contacts: list[Literal["base_link", "link1", "link2", "link3", "link4", "link5", "link6", "tool"]] = Field(
+        default_factory=list, max_length=8, description="links that may touch it (e.g. ['tool'] for the part a gripper holds)")
+
+    @model_validator(mode="after")
+    def _sized(self):
+        need = {"box": ("size_mm",), "cylinder": ("radius_mm", "length_mm"), "sphere": ("radius_mm",),
+                "mesh": ("file",)}[self.shape]
+        given = [k for k in ("size_mm", "radius_mm", "length_mm", "file") if getattr(self, k) is not None]
+        missing = [k for k in need if getattr(self, k) is None]
+        extra = [k for k in given if k not in need]
+        if missing or extra:
+            raise ValueError(f"{self.name!r}: a {self.shape} takes {' and '.join(need)}"
+                             + (f"; missing {', '.join(missing)}" if missing else "")
+                             + (f"; {', '.join(extra)} is not for a {self.shape}" if extra else ""))
+        if self.size_mm is not None:
+            for k, v in enumerate(self.size_mm):
+                if not v > 0:
+                    raise ValueError(f"{self.name!r}: size_mm[{k}]: expected > 0 mm, got {show(v)}")
+        if self.rpy_deg is not None and self.quat_wxyz is not None:
+            raise ValueError(f"{self.name!r}: give at most one of rpy_deg, quat_wxyz")
+        if self.quat_wxyz is not None:
+            nq = float(np.linalg.norm(self.quat_wxyz))
+            if abs(nq - 1.0) > ORTHO_TOL:
+                raise ValueError(f"{self.name!r}: quat_wxyz is not a unit quaternion (norm {nq:.9g})")
+        return self
+
+    def matrix(self) -> np.ndarray:
+        """The pose in its frame (m)."""
+        return Pose(xyz_mm=self.xyz_mm, rpy_deg=self.rpy_deg, quat_wxyz=self.quat_wxyz).matrix()
+
+
+#: the most obstacles of one job (with its cell file)
+MAX_OBSTACLES = 1000
+
+
 class Limits(_Model):
     max_waypoints: Int = Field(MAX_WAYPOINTS, gt=0)
 
@@ -312,7 +372,24 @@ class Job(_Model):
                                                 "warning) instead of being an error")
     sampling: Sampling = Sampling()
     limits: Limits = Limits()
+    obstacles: list[Obstacle] = Field(default_factory=list, max_length=MAX_OBSTACLES,
+                                      description="the fixed objects of the cell (planner/cell); a job file's "
+                                                  "cell = \"cell.toml\" puts that file's [[obstacles]] first")
+    self_collision: Flag | None = Field(None, description="check the arm against itself (default: when the job has "
+                                                          "obstacles; planner/cell)")
+    clearance_mm: Number = Field(10.0, ge=0.0, description="the least distance kept between the arm (links, tool) "
+                                                           "and the obstacles, and between non-adjacent links, mm")
     waypoints: list[Waypoint] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _unique_obstacles(self):
+        seen: dict[str, int] = {}
+        for k, ob in enumerate(self.obstacles):
+            if ob.name in seen:
+                raise ValueError(f"obstacles[{k}].name: {ob.name!r} is also the name of obstacles[{seen[ob.name]}] "
+                                 f"(names are unique: messages name the obstacle)")
+            seen[ob.name] = k
+        return self
 
 
 # ------------------------------------------------------------------------------- loading
@@ -369,8 +446,9 @@ def problems(errors: list, drop: int = 0) -> list[tuple[str, str]]:
 
 
 #: the length fields a job in metres (``units = "m"``) gives in metres: (path, key) per table
-_LENGTHS = ((("work_frame",), "xyz_mm"), (("tool",), "xyz_mm"), (("tool",), "length_mm"),
-            (("sampling",), "movl_step_mm"), ((), "fl_mm_s"))
+_LENGTHS = ((("work_frame",), "xyz_mm"), (("tool",), "xyz_mm"), (("tool",), "length_mm"), (("tool",), "radius_mm"),
+            (("tool",), "cog_mm"), (("sampling",), "movl_step_mm"), ((), "fl_mm_s"), ((), "clearance_mm"))
+_OB_LENGTHS = ("size_mm", "radius_mm", "length_mm", "xyz_mm")
 _WP_LENGTHS = ("xyz_mm", "fl_mm_s")
 
 
@@ -400,6 +478,9 @@ def _from_metres(data: dict) -> dict:
             table = table[p]
         if table is not None and key in table:
             table[key] = scaled(table[key])
+    if isinstance(out.get("obstacles"), list):
+        out["obstacles"] = [{**o, **{k: scaled(o[k]) for k in _OB_LENGTHS if k in o}} if isinstance(o, dict) else o
+                            for o in out["obstacles"]]
     if isinstance(out.get("waypoints"), list):
         out["waypoints"] = [{**w, **{k: scaled(w[k]) for k in _WP_LENGTHS if k in w}} if isinstance(w, dict) else w
                             for w in out["waypoints"]]
@@ -431,6 +512,9 @@ def parse_job(data: dict, *, source: str | None = None) -> Job:
     A job with ``units = "m"`` gives its lengths in metres; they are converted to millimetres."""
     if not isinstance(data, dict):
         raise JobError([("", f"expected a table/object at the top level, got {type(data).__name__}")], source)
+    if "cell" in data:
+        raise JobError([("cell", "a cell file is read with a job file (sixr plan, sixr batch), relative to it; here "
+                                 "give its obstacles in the job's own [[obstacles]]")], source)
     if data.get("units") == "m":
         data = _from_metres(data)
     wps = data.get("waypoints")
@@ -443,7 +527,7 @@ def parse_job(data: dict, *, source: str | None = None) -> Job:
     except ValidationError as exc:
         raise JobError(problems(exc.errors(include_url=False)), source) from None
     from .selection.weights import get_profile
-    errs = []
+    errs = _mesh_problems(job)
     for name in job.weights:    # the job's own profiles, checked now (not first when a plan selects)
         try:
             get_profile(name, job.weights)
@@ -452,6 +536,24 @@ def parse_job(data: dict, *, source: str | None = None) -> Job:
     if errs:
         raise JobError(errs, source)
     return job
+
+
+def _mesh_problems(job: Job) -> list[tuple[str, str]]:
+    """Every mesh file of the job (obstacles, the tool) exists and loads (coal's reader)."""
+    files = [(f"obstacles[{k}].file", f"{ob.name!r}: ", ob.file, ob.scale) for k, ob in enumerate(job.obstacles)
+             if ob.file is not None]
+    if job.tool.mesh is not None:
+        files.append(("tool.mesh", "", job.tool.mesh, job.tool.mesh_scale))
+    if not files:
+        return []
+    from .cell.shapes import load_mesh
+    errs = []
+    for where, who, f, scale in files:
+        try:
+            load_mesh(Path(f), scale / 1000.0)
+        except ValueError as exc:
+            errs.append((where, f"{who}{exc}"))
+    return errs
 
 
 def load_job(path: str | Path) -> Job:
@@ -466,12 +568,61 @@ def load_job(path: str | Path) -> Job:
     except UnicodeDecodeError as exc:
         raise JobError([("", f"cannot parse: not UTF-8 text ({exc})")], str(p)) from None
     data = loads(text, "json" if p.suffix == ".json" else "toml", str(p))
-    # a relative robot path is relative to the job file
-    if isinstance(data, dict) and isinstance(data.get("robot"), str) and data["robot"].endswith(".toml"):
-        rp = Path(data["robot"])
-        if not rp.is_absolute():
-            data["robot"] = str((p.parent / rp).resolve())
+    if isinstance(data, dict):
+        # a relative robot path is relative to the job file
+        if isinstance(data.get("robot"), str) and data["robot"].endswith(".toml"):
+            data["robot"] = _relative_to(p, data["robot"])
+        _resolve_files(data, p)
+        if isinstance(data.get("cell"), str):
+            cell = data.pop("cell")
+            data["obstacles"] = _cell_obstacles(p, cell) + list(data.get("obstacles") or [])
     return parse_job(data, source=str(p))
+
+
+def _relative_to(doc: Path, path: str) -> str:
+    rp = Path(path)
+    return str(rp if rp.is_absolute() else (doc.parent / rp).resolve())
+
+
+def _resolve_files(data: dict, doc: Path) -> None:
+    """The mesh files of a job or cell document (obstacles' ``file``, the tool's ``mesh``),
+    made relative to the document's folder (in place)."""
+    if isinstance(data.get("obstacles"), list):
+        data["obstacles"] = [{**o, "file": _relative_to(doc, o["file"])} if isinstance(o, dict) and isinstance(o.get("file"), str)
+                             else o for o in data["obstacles"]]
+    tool = data.get("tool")
+    if isinstance(tool, dict) and isinstance(tool.get("mesh"), str):
+        data["tool"] = {**tool, "mesh": _relative_to(doc, tool["mesh"])}
+
+
+class _CellFile(_Model):
+    """A cell file: the ``[[obstacles]]`` that many jobs share (``cell = "cell.toml"`` in a job)."""
+
+    obstacles: list[Obstacle] = Field(default_factory=list, max_length=MAX_OBSTACLES)
+
+
+def _cell_obstacles(job_path: Path, cell: str) -> list:
+    """The obstacles of a job's cell file (validated on their own, so that a message names the
+    cell file and the obstacle's index in it), as plain dicts with their mesh files resolved."""
+    from .jobtext import loads
+    cp = Path(_relative_to(job_path, cell))
+    if not cp.is_file():
+        raise JobError([("cell", f"cell file {str(cp)!r} does not exist")], str(job_path))
+    try:
+        text = cp.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise JobError([("", f"cannot parse: not UTF-8 text ({exc})")], str(cp)) from None
+    data = loads(text, "json" if cp.suffix == ".json" else "toml", str(cp))
+    if not isinstance(data, dict):
+        raise JobError([("", "expected a table/object with [[obstacles]] at the top level")], str(cp))
+    if data.get("units") == "m":
+        data = {k: v for k, v in _from_metres(data).items() if k not in ("units", "converted_from")}
+    _resolve_files(data, cp)
+    try:
+        _CellFile.model_validate(data)
+    except ValidationError as exc:
+        raise JobError(problems(exc.errors(include_url=False)), str(cp)) from None
+    return list(data.get("obstacles") or [])
 
 
 # ------------------------------------------------------------------------------- resolving

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,6 +38,8 @@ class SelectionReport:
     candidates: Candidates
     selection: Selection
     segments: dict                # waypoint index -> planner.selection.movl.Segment
+    cell: Any = None              # planner.cell.Cell of a job with a cell, else None
+    cell_report: Any = None       # planner.selection.collision.CellReport (what the cell dropped and refused)
 
 
 @dataclass

@@ -21,6 +21,7 @@ from .model import Plan, SelectionReport
 from .registry import DEFAULT_MODE, MODES, PROGRAM_TIMINGS
 from .selection.select import Selection, select
 from .selection.weights import Profile, get_profile
+from .cell import cell_active
 
 DEFAULT_PROFILE = "paper"
 
@@ -45,6 +46,13 @@ def run_selection(job: Job, profile: str | Profile | None = None) -> SelectionRe
     T, has_rot = targets(job)
     _check_movl(job, has_rot)
     cands = cand_mod.build(job, robot, T, has_rot, q_start)
+    cell = cell_report = node_dist = None
+    if cell_active(job):
+        from .cell import build_cell
+        from .selection import collision
+        cell = build_cell(job, robot)
+        collision.check_start(job, cell, q_start)
+        cands, cell_report, node_dist = collision.filter_candidates(job, cell, cands, prof)
     fj = np.array([wp.fj for wp in job.waypoints], dtype=float)
     segments: dict[int, movl.Segment] = {}
     limit_hits: dict[int, dict] = {}
@@ -63,9 +71,15 @@ def run_selection(job: Job, profile: str | Profile | None = None) -> SelectionRe
         return movl.edge_matrix(robot, seg, prev.q, prev.branch, rung.q, rung.branch, prof.joint_weights,
                                 prof.motion, rep)
 
-    sel = select(robot, cands, prof, q_start, fj, edge_extra=extra if segments else None)
+    if cell is not None:
+        from .selection.collision import select_in_cell
+        sel = select_in_cell(job, robot, cell, cands, prof, q_start, fj, segments, extra if segments else None,
+                             node_dist, cell_report)
+        sel.warnings = list(cell_report.notes) + list(sel.warnings)
+    else:
+        sel = select(robot, cands, prof, q_start, fj, edge_extra=extra if segments else None)
     sel.warnings = unit_warnings(job) + list(sel.warnings)
-    if sel.status == "infeasible":
+    if sel.status == "infeasible" and not (cell_report is not None and cell_report.refused.get(sel.failed[0][0])):
         i = sel.failed[0][0]
         if i in segments:
             stops = dict(segments[i].stops)
@@ -75,7 +89,7 @@ def run_selection(job: Job, profile: str | Profile | None = None) -> SelectionRe
             sel.failed = [(i, f"waypoints[{i}]: the linear move from {'the start' if i == 0 else f'waypoints[{i - 1}]'} "
                               f"cannot keep a configuration ({detail or 'no branch arrives at a candidate'})")]
     return SelectionReport(job=job, robot=robot, profile=prof, T_base_tcp=T, q_start=q_start, candidates=cands,
-                           selection=sel, segments=segments)
+                           selection=sel, segments=segments, cell=cell, cell_report=cell_report)
 
 
 @dataclass(frozen=True)
@@ -199,7 +213,7 @@ def time_selection(rep: SelectionReport, mode: str = "ptp", dt: float | None = N
             durations = np.append(durations, min_durations(rep.robot, q_path[-2:], fj[-1:]))
             notes.append("return home: the fixed time law gives it the shortest duration the limits allow")
     traj = time_path(rep.robot, q_path, fj, pl, mode=mode, dt=DEFAULT_DT if dt is None else dt, durations=durations, blend=blend,
-                     lines=linear_paths(rep, settings.feeds_mm_s), corners=settings.corners)
+                     lines=linear_paths(rep, settings.feeds_mm_s), corners=settings.corners, cell=rep.cell, moves=names)
     return dataclasses.replace(traj, notes=list(settings.warnings) + notes + list(traj.notes), moves=tuple(names))
 
 

@@ -97,6 +97,37 @@ class Datasheet:
     source: str
 
 
+#: The links that carry collision shapes, in the order of ``[collision] radius_mm`` (the URDF's link names).
+COLLISION_LINKS = ("base_link", "link1", "link2", "link3", "link4", "link5", "link6")
+
+
+@dataclass(frozen=True)
+class CollisionSpec:
+    """The arm's collision geometry (the file's ``[collision]`` table; :mod:`planner.cell` builds
+    the shapes from it).
+
+    Attributes
+    ----------
+    radius_m : (7,) array
+        Capsule radius of each link of :data:`COLLISION_LINKS`, m (file: ``radius_mm``). The
+        capsules run along the link's drawn segments (``kinematics.pinocchio_model.visual_segments``:
+        joint origin to the next joint origin); a link without a segment is a sphere at its origin.
+    allowed : frozenset of (str, str)
+        Link pairs never checked against each other (file: ``allowed_contacts``), each sorted.
+        Adjacent links are never checked either (:mod:`planner.cell` adds them).
+    meshes : mapping link -> (path, scale)
+        Links whose shape is a mesh file (file: ``[collision.meshes]``, a path relative to the
+        robot file and an optional scale to metres) instead of the capsule.
+    source : str
+        Where the radii come from, or ``estimate: ...`` and why.
+    """
+
+    radius_m: np.ndarray
+    allowed: frozenset
+    meshes: Mapping[str, tuple[Path, float]]
+    source: str
+
+
 @dataclass(frozen=True, eq=False)
 class RobotSpec:
     """A validated robot: the chain with its tool, limits and provenance.
@@ -121,6 +152,9 @@ class RobotSpec:
         table: linear moves (MOVL) of that robot cannot be timed, and the planner says so.
     datasheet : Datasheet or None
         The maker's published figures (the file's ``[datasheet]`` table), for ``sixr robot check``.
+    collision : CollisionSpec or None
+        The collision geometry (the file's ``[collision]`` table); None when the file has none
+        (:mod:`planner.cell` then estimates the radii and says so).
     """
 
     name: str
@@ -138,6 +172,7 @@ class RobotSpec:
     sources: Mapping[str, str] = field(repr=False)
     cartesian: CartesianLimits | None = None
     datasheet: Datasheet | None = None
+    collision: CollisionSpec | None = None
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -248,7 +283,8 @@ def _load_file(path: Path) -> RobotSpec:
 
 
 # ----------------------------------------------------------------------------- parsing
-_TOP = {"name", "title", "source", "base", "dh", "joints", "tool", "home", "inertia", "cartesian", "datasheet", "notes"}
+_TOP = {"name", "title", "source", "base", "dh", "joints", "tool", "home", "inertia", "cartesian", "datasheet", "collision",
+        "notes"}
 _BASE = {"xyz_mm", "rpy_deg", "source"}
 _DH = {"b_mm", "theta_offset_deg", "a_mm", "alpha_deg", "source"}
 _JOINT = {"name", "sign", "min_deg", "max_deg", "max_vel_deg_s", "max_acc_deg_s2", "max_jerk_deg_s3", "max_torque_nm",
@@ -258,6 +294,7 @@ _HOME = {"joints_deg", "source"}
 _INERTIA = {"mass_kg", "com_mm", "inertia_kg_m2", "source"}
 _CARTESIAN = {"max_speed_mm_s", "max_acc_mm_s2", "max_jerk_mm_s3", "max_rot_speed_deg_s", "source"}
 _DATASHEET = {"reach_mm", "reach_of", "home_tcp_mm", "source"}
+_COLLISION = {"radius_mm", "allowed_contacts", "meshes", "source"}
 #: what a data sheet's reach is measured to (robots.check compares each with its own maximum)
 REACH_OF = ("wrist", "flange")
 
@@ -425,6 +462,10 @@ def _parse(doc: dict, path: Path) -> RobotSpec:
     if datasheet is not None:
         sources["datasheet"] = datasheet.source
 
+    collision = _collision(c, doc["collision"], path) if "collision" in doc else None
+    if collision is not None:
+        sources["collision"] = collision.source
+
     vel_a, acc_a, jerk_a = (np.array(x) for x in (vel, acc, jerk))
     tq = np.array(torque)
     if np.isnan(tq).any() and not np.isnan(tq).all():
@@ -435,7 +476,7 @@ def _parse(doc: dict, path: Path) -> RobotSpec:
     return RobotSpec(name=name, title=str(doc["title"]), path=path, chain=chain, max_vel=vel_a, max_acc=acc_a,
                      max_jerk=jerk_a, max_torque=torque_a, home=home, tool_length_m=tool_len, default_tool_length_m=tool_len,
                      inertia=inertia, sources=MappingProxyType(sources), cartesian=cartesian,
-                     datasheet=datasheet)
+                     datasheet=datasheet, collision=collision)
 
 
 def _datasheet(c: _Ctx, tbl) -> Datasheet:
@@ -456,5 +497,53 @@ def _datasheet(c: _Ctx, tbl) -> Datasheet:
     return Datasheet(reach_mm=reach, reach_of=reach_of, home_tcp_mm=home, source=tbl["source"])  # type: ignore[arg-type]  # 3 values (c.vec)
 
 
+def _collision(c: _Ctx, tbl, path: Path) -> CollisionSpec:
+    """The ``[collision]`` table: ``radius_mm`` (one per link of :data:`COLLISION_LINKS`, > 0),
+    optional ``allowed_contacts`` (pairs of those link names) and ``[collision.meshes]``
+    (link -> ``{file, scale}`` or a path; files relative to the robot file, existing)."""
+    c.keys(tbl, "collision", _COLLISION, {"radius_mm", "source"})
+    radii = c.vec(tbl, "collision", "radius_mm", len(COLLISION_LINKS))
+    for k, r in enumerate(radii):
+        if not r > 0:
+            raise c.err(f"collision.radius_mm[{k}]", f"the radius of {COLLISION_LINKS[k]}: expected > 0 mm, got {r!r}")
+    allowed = set()
+    pairs = tbl.get("allowed_contacts", [])
+    if not isinstance(pairs, list):
+        raise c.err("collision.allowed_contacts", f"expected a list of [link, link] pairs, got {pairs!r}")
+    names = COLLISION_LINKS + ("tool",)
+    for k, pair in enumerate(pairs):
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(x, str) for x in pair)):
+            raise c.err(f"collision.allowed_contacts[{k}]", f"expected a pair of link names, got {pair!r}")
+        for x in pair:
+            if x not in names:
+                raise c.err(f"collision.allowed_contacts[{k}]", f"unknown link {x!r} (links: {', '.join(names)})")
+        if pair[0] == pair[1]:
+            raise c.err(f"collision.allowed_contacts[{k}]", f"a link with itself ({pair[0]!r})")
+        allowed.add(tuple(sorted(pair)))
+    meshes = {}
+    mtbl = tbl.get("meshes", {})
+    if not isinstance(mtbl, dict):
+        raise c.err("collision.meshes", f"expected a table of link = {{file, scale}}, got {mtbl!r}")
+    for link, m in mtbl.items():
+        w = f"collision.meshes.{link}"
+        if link not in COLLISION_LINKS:
+            raise c.err(w, f"unknown link (links: {', '.join(COLLISION_LINKS)})")
+        if isinstance(m, str):
+            m = {"file": m}
+        c.keys(m, w, {"file", "scale"}, {"file"})
+        if not isinstance(m["file"], str) or not m["file"]:
+            raise c.err(f"{w}.file", f"expected a path, got {m['file']!r}")
+        f = Path(m["file"])
+        f = f if f.is_absolute() else (path.parent / f).resolve()
+        if not f.is_file():
+            raise c.err(f"{w}.file", f"mesh file {str(f)!r} does not exist")
+        scale = c.num(m, w, "scale", positive=True) if "scale" in m else 1.0
+        meshes[link] = (f, scale)
+    r = np.array(radii) / 1000.0
+    r.setflags(write=False)
+    return CollisionSpec(radius_m=r, allowed=frozenset(allowed), meshes=MappingProxyType(meshes), source=tbl["source"])
+
+
 __all__ = ["load", "names", "resolve", "RobotSpec", "RobotFileError", "LinkInertia", "CartesianLimits", "Datasheet",
+           "CollisionSpec", "COLLISION_LINKS",
            "REACH_OF", "DATA_DIR"]

@@ -69,6 +69,15 @@ def limit_margin(ctx: Context, s: Side) -> np.ndarray:
     return ctx.profile.limit * _hinge(s.limit_margin, math.radians(ctx.profile.limit_threshold_deg))
 
 
+def clearance_penalty(profile: Profile, dist_m: np.ndarray, clearance_m: float) -> np.ndarray:
+    """The soft clearance term of candidates at least distance ``dist_m`` (K,) from anything
+    checked (:mod:`planner.cell`): ``clearance * (1 - (d - c) / threshold)^2`` within the
+    threshold above the clearance ``c``, 0 farther. A node term, added by
+    :mod:`planner.selection.collision` (only a job with a cell has the distances)."""
+    return profile.clearance * _hinge(np.maximum(np.asarray(dist_m) - clearance_m, 0.0),
+                                      profile.clearance_threshold_mm / 1000.0)
+
+
 # ----------------------------------------------------------------------------- edge terms
 # An edge term returns the (Kb, Ka) matrix [to, from]: the DP's min and argmin then run along
 # contiguous rows. Distances come from scipy's cdist, which never builds the (Kb, Ka, 6) array.

@@ -136,11 +136,22 @@ def _node_costs(ctx, nodes, cands) -> tuple[dict, np.ndarray]:
 
 
 def _edge_terms(ctx, edges, a: Side, b: Side, i: int, extra=None) -> dict:
-    """Every active edge term of the move into rung ``i``: name -> (Kb, Ka)."""
+    """Every active edge term of the move into rung ``i``: name -> (Kb, Ka); ``extra``: the
+    caller's terms of that move (:func:`select`'s ``edge_extra``), each (Kb, Ka) or (Kb, 1)."""
     mats = {n: f(ctx, a, b, i) for n, f in edges}
     if extra is not None:
-        mats["movl"] = extra
+        mats.update(extra)
     return mats
+
+
+def _extra_terms(edge_extra, i: int, prev: Side, rung: Side) -> dict | None:
+    """``edge_extra``'s terms of move ``i`` as a dict (a bare matrix is the linear move's, ``movl``)."""
+    if edge_extra is None:
+        return None
+    ex = edge_extra(i, prev, rung)
+    if ex is None or isinstance(ex, dict):
+        return ex or None
+    return {"movl": ex}
 
 
 def _rows(s: Side, lo: int, hi: int) -> Side:
@@ -175,8 +186,11 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
     fj : (W,)
         Joint feed percent of each waypoint's move (the time term uses it).
     edge_extra : callable, optional
-        ``edge_extra(i, prev_side, rung) -> (Kb, Ka)`` added to move ``i``'s edge cost (the
-        MOVL segments: inf where a linear move cannot keep its configuration), or None.
+        ``edge_extra(i, prev_side, rung)`` -> None, a (Kb, Ka) matrix (the MOVL segments: inf
+        where a linear move cannot keep its configuration; named ``movl`` in the breakdown) or
+        a dict of named terms, each (Kb, Ka) or (Kb, 1) (a node term of the rung), added to
+        move ``i``'s edge cost (the cell's refused moves and clearance cost,
+        :mod:`planner.selection.collision`).
     block : int
         Most entries of one move's cost matrix computed at once (:data:`EDGE_BLOCK`); the
         result does not depend on it.
@@ -222,14 +236,15 @@ def _recursion(ctx, edges, node_terms, nb, start: Side, cands, edge_extra, hard:
     acc = np.zeros(1)
     aranges: dict[int, np.ndarray] = {}
     for i, s in enumerate(cands.rungs):   # a Rung has every attribute the terms read
-        extra = edge_extra(i, prev, s) if edge_extra is not None else None
+        extra = _extra_terms(edge_extra, i, prev, s)
         Kb = len(s.q)
         parts = _blocks(Kb, len(prev.q), block)
         arg = np.empty(Kb, dtype=np.int32)
         best = np.empty(Kb)
         for lo, hi in parts:
             part = s if len(parts) == 1 else _rows(s, lo, hi)
-            mats = _edge_terms(ctx, edges, prev, part, i, None if extra is None else extra[lo:hi])
+            mats = _edge_terms(ctx, edges, prev, part, i, None if extra is None else
+                               {k: v[lo:hi] for k, v in extra.items()})
             if len(mats) == 1:
                 total = next(iter(mats.values()))
                 total += acc                           # in place: the block is this move's own
@@ -307,13 +322,10 @@ def _breakdown(ctx, nodes, edges, node_terms, nb, start, cands, idx, edge_extra)
     for name, f in edges:
         out[name] = float(f(ctx, a, b, moves, pair=True).sum())
     if edge_extra is not None:
-        total = 0.0
         for i in range(n):
             prev = Side(*(getattr(a, f)[i:i + 1] for f in _FIELDS))
-            ex = edge_extra(i, prev, cands.rungs[i])
-            if ex is not None:
-                total += float(ex[idx[i], 0])
-        out["movl"] = total
+            for name, m in (_extra_terms(edge_extra, i, prev, cands.rungs[i]) or {}).items():
+                out[name] = out.get(name, 0.0) + float(m[idx[i], 0])
     return out
 
 

@@ -42,6 +42,11 @@ class Profile:
     limit_threshold_deg: float = 10.0
     #: per configuration label (shoulder, elbow, wrist) that changes between waypoints
     config_change: float = 0.0
+    #: clearance (a job with a cell, planner/cell): penalty * (1 - (d - clearance) / threshold)^2
+    #: where a waypoint's configuration comes within the job's clearance_mm plus threshold_mm of an
+    #: obstacle or of itself (d: its least distance to anything checked); 0 farther
+    clearance: float = 0.0
+    clearance_threshold_mm: float = 100.0
     #: hard constraint: no joint may move more than this in one move (deg); None = no limit
     max_step_deg: tuple[float, ...] | None = None
 
@@ -55,7 +60,8 @@ class Profile:
             errs.append((f"{where}.joint_weights", f"expected 6 numbers >= 0, got {list(self.joint_weights)}"))
         if self.max_step_deg is not None and (len(self.max_step_deg) != 6 or any(not s > 0 for s in self.max_step_deg)):
             errs.append((f"{where}.max_step_deg", f"expected 6 numbers > 0, got {list(self.max_step_deg)}"))
-        for name in ("wrist_threshold_deg", "shoulder_threshold_mm", "elbow_threshold", "limit_threshold_deg"):
+        for name in ("wrist_threshold_deg", "shoulder_threshold_mm", "elbow_threshold", "limit_threshold_deg",
+                     "clearance_threshold_mm"):
             if not getattr(self, name) > 0:
                 errs.append((f"{where}.{name}", f"expected > 0, got {getattr(self, name)!r}"))
         if self.motion == 0 and self.time == 0:

@@ -24,7 +24,56 @@ DT_RANGE_S = (1e-4, 0.1)
 
 
 def time_path(robot, q_path, fj, pl, *, mode: str = "ptp", dt: float = DEFAULT_DT, durations=None,
-              blend: str = "heuristic", lines=None, corners=None) -> Trajectory:
+              blend: str = "heuristic", lines=None, corners=None, cell=None, moves=None) -> Trajectory:
+    """Time the joint path ``q_path`` and verify it (:func:`_time_path` says how), then, with a
+    ``cell`` (:class:`planner.cell.Cell`), check its samples against the cell
+    (:func:`planner.cell.trajectory.first_hit`: at the samples and between them): a move whose
+    blend cuts a corner into an obstacle (or the arm into itself) is timed again with exact stops
+    (PL 0) at its blended ends, and a note says so (``Trajectory.pl`` is what the program states).
+    A move that comes too close between two stops, or in ``smooth`` mode (one spline, no stops
+    to add), is a :class:`~planner.errors.PlanningError` naming the move and the pair.
+    ``moves``: what each move goes to, for the messages (default ``waypoints[i]``)."""
+    traj = _time_path(robot, q_path, fj, pl, mode=mode, dt=dt, durations=durations, blend=blend, lines=lines,
+                      corners=corners)
+    if cell is None:
+        return traj
+    import dataclasses
+
+    from ..cell.trajectory import first_hit
+    from ..errors import PlanningError
+    names = list(moves) if moves is not None else [f"waypoints[{i}]" for i in range(len(q_path) - 1)]
+    pl_now = np.array(traj.pl if len(traj.pl) else pl, dtype=int)
+    corners = dict(traj.corners)
+    notes = []
+    while True:
+        hit = first_hit(cell, traj.q)
+        if hit is None:
+            break
+        ends = np.concatenate([[0.0], np.cumsum(traj.durations)])
+        i = int(np.clip(np.searchsorted(ends, traj.t[hit.sample], side="right") - 1, 0, len(traj.durations) - 1))
+        where = f"the move into {names[i]} at t = {traj.t[hit.sample]:.3f} s"
+        if mode == "smooth":
+            raise PlanningError(f"the cell: {where}: {hit.describe()} (clearance {cell.clearance * 1e3:g} mm): the "
+                                f"smooth time law's spline leaves the straight moves the selection proved clear; "
+                                f"use mode 'ptp'")
+        blended = [w for w in (i - 1, i) if 0 <= w < len(pl_now) and pl_now[w] > 0]
+        if not blended:
+            raise PlanningError(f"the cell: {where}: {hit.describe()} (clearance {cell.clearance * 1e3:g} mm) between "
+                                f"two exact stops")
+        for w in blended:
+            pl_now[w] = 0
+            corners.pop(w, None)
+            notes.append(f"{names[w]}: PL becomes an exact stop (PL0): the blended path of {where} would bring "
+                         f"{hit.describe()} (clearance {cell.clearance * 1e3:g} mm)")
+        traj = _time_path(robot, q_path, fj, pl_now, mode=mode, dt=dt, durations=durations, blend=blend, lines=lines,
+                          corners=corners)
+    if notes:
+        traj = dataclasses.replace(traj, notes=notes + list(traj.notes))
+    return traj
+
+
+def _time_path(robot, q_path, fj, pl, *, mode: str = "ptp", dt: float = DEFAULT_DT, durations=None,
+               blend: str = "heuristic", lines=None, corners=None) -> Trajectory:
     """Time the joint path ``q_path`` (start + W waypoints, (W + 1, 6) rad, controller joints).
 
     Parameters

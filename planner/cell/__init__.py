@@ -1,0 +1,361 @@
+"""The cell: collision shapes of the arm, its tool and the obstacles, and the checks that use them.
+
+Used by the candidates, the selection and the verifier through small functions
+(:meth:`Cell.check_configs`, :func:`planner.cell.check.check_motions`,
+:func:`planner.cell.check.check_path`); never by the program writers. The shapes and their
+conventions are :mod:`planner.cell.shapes`'; the distances and the guarantee along motions
+:mod:`planner.cell.check`'s.
+
+**The arm.** Each URDF link (``base_link``, ``link1``..``link6``; the frames of
+:func:`kinematics.pinocchio_model.urdf_link_frames`) carries a capsule along each of its drawn
+segments (joint origin to the next joint origin, :func:`kinematics.pinocchio_model.visual_segments`)
+with the link's radius from the robot file's ``[collision] radius_mm`` (a sphere where a link
+has no segment: a joint housing), or the mesh the file names for it. The last segment, which
+ends at the flange, ends its capsule's cap at the flange face (its segment stops one radius
+short), so that nothing of the arm but the tool reaches past the flange; ``link6`` without a
+segment of its own is the flange, held by that cap, and has no shape. A robot file without ``[collision]`` gets
+every radius estimated as the drawing's (:func:`kinematics.pinocchio_model.segment_radius`),
+and the plan says so.
+
+**The tool** (``tool`` in messages, moving with ``link6``): the job's ``tool.mesh`` in the flange
+frame, else a cylinder from the flange to the TCP of ``tool.radius_mm`` (default
+:data:`DEFAULT_TOOL_RADIUS_MM`); none when the TCP is the flange.
+
+**Pairs checked.** Every arm shape against every obstacle, except the links an obstacle lists in
+its ``allowed_contacts``. Every two arm shapes, except: shapes of one link; adjacent links
+(``link i`` and ``link i+1``, ``link6`` and ``tool``); the robot file's ``allowed_contacts``; and
+the pairs closer than the clearance at the robot's home configuration (MoveIt's "default"
+collisions: capsules that meet at a joint touch in every pose, so the pair can say nothing).
+``base_link`` does not move: its distance to each obstacle is checked once, when the cell is
+built, and an obstacle within the clearance of it is an error.
+
+**Clearance.** ``clearance_mm`` of the job (default 10 mm): every checked pair is kept at least
+that far apart, at the waypoints and along every move (:mod:`planner.cell.check`).
+
+**When the cell is active.** When the job has obstacles, or says ``self_collision = true``; a
+job without obstacles is planned as before (no self-collision check) unless it asks for one.
+``self_collision = false`` with obstacles checks the arm against the obstacles only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .shapes import Shape, make_shape, segment_shape
+
+#: the tool's cylinder radius when the job gives none (mm)
+DEFAULT_TOOL_RADIUS_MM = 10.0
+#: the link names, in URDF frame order (index = frame)
+LINKS = ("base_link", "link1", "link2", "link3", "link4", "link5", "link6")
+
+
+@dataclass(frozen=True)
+class ConfigCheck:
+    """:meth:`Cell.check_configs` of N configurations: ``ok`` (N,) (every pair at least the
+    clearance apart), ``min_dist`` (N,) the least pair distance (m; exact when below the
+    refinement threshold, else a lower bound), ``pair`` (N,) which pair (-1: no pair is checked)."""
+
+    ok: np.ndarray
+    min_dist: np.ndarray
+    pair: np.ndarray
+
+
+class Cell:
+    """The collision model of one job on one robot (build it with :func:`build_cell`).
+
+    Attributes
+    ----------
+    robot : robots.RobotSpec
+    shapes : list of Shape
+        The arm's shapes (links and tool), in frames 0..6.
+    obstacles : list of Shape
+        The obstacles, in the robot base frame (frame -1).
+    clearance : float
+        m.
+    pairs : (P, 2) int
+        Checked pairs: indices into ``shapes + obstacles`` (the second of an environment pair
+        is an obstacle).
+    notes : list of str
+        What the plan should say (estimated radii, pairs left out at home).
+    """
+
+    def __init__(self, robot, shapes: list[Shape], obstacles: list[Shape], clearance: float,
+                 allowed: frozenset, notes: list[str], self_pairs: bool = True):
+        from kinematics.pinocchio_model import joint_placements
+        self.robot = robot
+        self.shapes = shapes
+        self.obstacles = obstacles
+        self.clearance = float(clearance)
+        self.notes = list(notes)
+        self.R = len(shapes)
+        self.frame_of = np.array([s.frame for s in shapes], dtype=int)
+        self.p0 = np.array([s.p0 for s in shapes]).reshape(-1, 3)
+        self.p1 = np.array([s.p1 for s in shapes]).reshape(-1, 3)
+        obs_T = [s.T for s in obstacles]
+        self.obs_p0 = np.array([s.p0 for s in obstacles]).reshape(-1, 3)
+        self.obs_p1 = np.array([s.p1 for s in obstacles]).reshape(-1, 3)
+        self.obs_lo, self.obs_hi = (np.array(x).reshape(-1, 3) for x in zip(*[_aabb(s) for s in obstacles])) \
+            if obstacles else (np.zeros((0, 3)), np.zeros((0, 3)))
+        self.radius = np.array([s.radius for s in shapes + obstacles], dtype=float)
+        self.names = [s.name for s in shapes + obstacles]
+        self._geoms = [s.geometry() for s in shapes + obstacles]
+        self._obs_T = obs_T
+        # motion radii: joint j (0-based) moves the shapes on frames >= j + 1
+        placements, _ = joint_placements(robot.chain)
+        self._placements = np.array(placements)
+        hop = np.array([np.linalg.norm(P[:3, 3]) for P in placements])      # frame m -> m + 1 origin
+        ext = np.maximum(np.linalg.norm(self.p0, axis=1), np.linalg.norm(self.p1, axis=1)) + self.radius[:self.R]
+        mr = np.zeros((6, self.R))
+        for k, f in enumerate(self.frame_of):
+            for j in range(min(f, 6)):
+                mr[j, k] = hop[j + 1:f].sum() + ext[k]
+        self.motion_radius = mr
+        # the pairs
+        pairs = []
+        link_of = [_link_index(s.name) for s in shapes]
+        for i in range(self.R if self_pairs else 0):
+            for k in range(i + 1, self.R):
+                a, b = link_of[i], link_of[k]
+                if a == b or abs(a - b) <= 1 or tuple(sorted((shapes[i].name, shapes[k].name))) in allowed:
+                    continue
+                pairs.append((i, k))
+        for o, ob in enumerate(obstacles):
+            for i, s in enumerate(shapes):
+                if s.name not in ob.allowed:
+                    pairs.append((i, self.R + o))
+        self._set_pairs(np.array(pairs, dtype=int).reshape(-1, 2))
+
+    def _set_pairs(self, pairs: np.ndarray) -> None:
+        self.pairs = pairs
+        self.env_pairs = pairs[:, 1] >= self.R
+        # (6, P): pair p's motion bound per unit of joint j (planner.cell.check.motion_bounds):
+        # a link and an obstacle, every joint that moves the link; two links (frames fa <= fb),
+        # the joints between them only (joint j + 1 moves frames >= j + 1), with the farther's radii
+        pm = np.zeros((6, len(pairs)))
+        for p, (a, b) in enumerate(pairs):
+            if b >= self.R:
+                pm[:, p] = self.motion_radius[:, a]
+            else:
+                lo, hi = sorted((a, b), key=lambda k: self.frame_of[k])
+                for j in range(self.frame_of[lo], self.frame_of[hi]):
+                    pm[j, p] = self.motion_radius[j, hi]
+        self.pair_motion_radius = pm
+        ex = np.array([s.exact for s in self.shapes + self.obstacles], dtype=bool)
+        self.exact_pairs = ex[pairs[:, 0]] & ex[pairs[:, 1]] if len(pairs) else np.zeros(0, dtype=bool)
+
+    def link_frames(self, q: np.ndarray) -> np.ndarray:
+        """Base-frame poses of ``base_link``, ``link1``..``link6`` at controller joints ``q`` (N, 6):
+        (N, 7, 4, 4), the chain of :func:`kinematics.pinocchio_model.urdf_link_frames` (the tests
+        compare them) with its placements computed once."""
+        n = len(q)
+        qv = q @ self.robot.chain.joint_map.T
+        c, s_ = np.cos(qv), np.sin(qv)
+        out = np.empty((n, 7, 4, 4))
+        out[:, 0] = np.eye(4)
+        Rz = np.zeros((n, 4, 4))
+        Rz[:, 2, 2] = Rz[:, 3, 3] = 1.0
+        T = np.broadcast_to(np.eye(4), (n, 4, 4))
+        for i in range(6):
+            Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1] = c[:, i], -s_[:, i], s_[:, i], c[:, i]
+            T = (T @ self._placements[i]) @ Rz
+            out[:, i + 1] = T
+        return out
+
+    def pair_names(self, p: int) -> tuple[str, str]:
+        a, b = self.pairs[p]
+        return self.names[a], self.names[b]
+
+    def describe(self, p: int, d: float) -> str:
+        """``'link3 and pillar: 4.2 mm apart'`` (or ``'... overlap by 3 mm'``) for pair ``p`` at distance ``d`` (m)."""
+        a, b = self.pair_names(p)
+        if d < 0:
+            return f"{a} and {b} overlap ({-d * 1e3:.1f} mm deep)"
+        return f"{a} and {b} {d * 1e3:.1f} mm apart"
+
+    def exact_distances(self, Fs: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """coal's distance of pairs ``cols`` at configurations ``rows`` (``Fs``: the shapes'
+        link frames (N, R, 4, 4))."""
+        import coal
+        req = coal.DistanceRequest()
+        res = coal.DistanceResult()
+        out = np.empty(len(rows))
+        shapes = self.shapes
+        geoms = self._geoms
+        R = self.R
+        for k, (n, p) in enumerate(zip(rows.tolist(), cols.tolist())):
+            a, b = self.pairs[p]
+            Ta = Fs[n, a] @ shapes[a].T
+            Tb = self._obs_T[b - R] if b >= R else Fs[n, b] @ shapes[b].T
+            res.clear()
+            out[k] = coal.distance(geoms[a], coal.Transform3s(Ta[:3, :3], Ta[:3, 3]), geoms[b],
+                                   coal.Transform3s(Tb[:3, :3], Tb[:3, 3]), req, res)
+        return out
+
+    def check_configs(self, q: np.ndarray, refine_below: float | None = None) -> ConfigCheck:
+        """Each configuration's least pair distance and whether it keeps the clearance. Distances
+        are exact below ``refine_below`` (default: the clearance, which is all the decision
+        needs), lower bounds above it."""
+        from .check import distances
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        if len(self.pairs) == 0:
+            n = len(q)
+            return ConfigCheck(ok=np.ones(n, dtype=bool), min_dist=np.full(n, np.inf), pair=np.full(n, -1))
+        D = distances(self, q, self.clearance if refine_below is None else refine_below).d
+        k = np.argmin(D, axis=1)
+        dmin = D[np.arange(len(q)), k]
+        return ConfigCheck(ok=dmin >= self.clearance, min_dist=dmin, pair=k)
+
+
+def _link_index(name: str) -> int:
+    return LINKS.index(name) if name in LINKS else 7      # the tool: after link6
+
+
+def _aabb(s: Shape) -> tuple[np.ndarray, np.ndarray]:
+    """The axis-aligned box around a shape in the base frame (obstacles: frame -1)."""
+    T = s.T
+    R, t = T[:3, :3], T[:3, 3]
+    if s.kind == "box":
+        half = np.abs(R) @ (np.asarray(s.dims) / 2.0)
+        return t - half, t + half
+    if s.kind == "sphere":
+        return t - s.dims[0], t + s.dims[0]
+    if s.kind in ("cylinder", "capsule"):
+        r, h = s.dims[0], s.dims[1] / 2.0
+        z = R[:, 2]
+        ext = np.abs(z) * (h + (r if s.kind == "capsule" else 0.0)) + r * np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
+        return t - ext, t + ext
+    from .shapes import load_mesh
+    _, v = load_mesh(s.mesh, s.dims[0])
+    w = v @ R.T + t
+    return w.min(axis=0), w.max(axis=0)
+
+
+def arm_shapes(robot, tool_radius_mm: float | None = None, tool_mesh: str | None = None,
+               tool_mesh_scale_mm: float = 1.0) -> tuple[list[Shape], frozenset, list[str]]:
+    """The arm's shapes (links and tool), the robot file's allowed pairs and the notes (an
+    estimated radius). Tool mesh coordinates are in mm (times ``tool_mesh_scale_mm``)."""
+    from pathlib import Path
+
+    from kinematics.pinocchio_model import _rx, _tr, segment_radius, visual_segments
+    chain = robot.chain
+    notes = []
+    spec = getattr(robot, "collision", None)
+    if spec is None:
+        r = segment_radius(chain)
+        radii = np.full(7, r)
+        meshes: dict = {}
+        allowed: frozenset = frozenset()
+        notes.append(f"{robot.name} has no [collision] table: every link's capsule radius is estimated at "
+                     f"{r * 1e3:.0f} mm (the drawing's); give the arm's own radii in its robot file")
+    else:
+        radii, meshes, allowed = spec.radius_m, dict(spec.meshes), spec.allowed
+    segs = visual_segments(chain)
+    T_l6_flange = _tr(x=chain.a[5]) @ _rx(chain.alpha[5])
+    # the last drawn segment ends at the flange: its cap is kept behind the flange face
+    last = max((f for f, link in enumerate(LINKS) if any(k == "link" for *_, k in segs.get(link, []))), default=None)
+    shapes = []
+    for f, link in enumerate(LINKS):
+        if link in meshes:
+            path, scale = meshes[link]
+            shapes.append(make_shape(link, "mesh", f, np.eye(4), (scale,), mesh=Path(path)))
+            continue
+        own = [(p0, p1) for p0, p1, kind in segs.get(link, []) if kind == "link"]
+        r = float(radii[f])
+        if not own:
+            if f == 6:          # link6 without a segment is the flange itself: the last segment's end holds it
+                continue
+            own = [(np.zeros(3), np.zeros(3))]
+        for k, (p0, p1) in enumerate(own):
+            if f == last and k == len(own) - 1:
+                L = float(np.linalg.norm(p1 - p0))
+                p1 = p0 + (p1 - p0) * (max(L - r, 0.0) / L)
+            shapes.append(segment_shape(link, f, p0, p1, r))
+    if tool_mesh is not None:
+        shapes.append(make_shape("tool", "mesh", 6, T_l6_flange, (tool_mesh_scale_mm / 1000.0,), mesh=Path(tool_mesh)))
+    else:
+        T_l6_tcp = T_l6_flange @ chain.T_flange_tcp
+        a, b = T_l6_flange[:3, 3], T_l6_tcp[:3, 3]
+        if np.linalg.norm(b - a) > 1e-6:
+            r = (tool_radius_mm if tool_radius_mm is not None else DEFAULT_TOOL_RADIUS_MM) / 1000.0
+            from .shapes import axis_pose
+            shapes.append(make_shape("tool", "cylinder", 6, axis_pose(a, b), (r, float(np.linalg.norm(b - a)))))
+    return shapes, allowed, notes
+
+
+def obstacle_shapes(job) -> list[Shape]:
+    """The job's obstacles as shapes in the robot base frame (m)."""
+    from pathlib import Path
+    T_base_work = job.work_frame.matrix()
+    out = []
+    for ob in job.obstacles:
+        T = ob.matrix()
+        if ob.frame == "work":
+            T = T_base_work @ T
+        if ob.shape == "box":
+            dims: tuple = tuple(x / 1000.0 for x in ob.size_mm)
+        elif ob.shape == "cylinder":
+            dims = (ob.radius_mm / 1000.0, ob.length_mm / 1000.0)
+        elif ob.shape == "sphere":
+            dims = (ob.radius_mm / 1000.0,)
+        else:
+            dims = (ob.scale / 1000.0,)
+        out.append(make_shape(ob.name, ob.shape, -1, T, dims, mesh=Path(ob.file) if ob.file else None,
+                              allowed=frozenset(ob.allowed_contacts)))
+    return out
+
+
+def cell_active(job) -> bool:
+    """Whether the job is planned with its cell (:mod:`planner.cell`'s last paragraph)."""
+    return bool(job.obstacles) or bool(getattr(job, "self_collision", None))
+
+
+def self_checked(job) -> bool:
+    """Whether the arm is checked against itself: ``self_collision``, default when the job has obstacles."""
+    sc = getattr(job, "self_collision", None)
+    return bool(job.obstacles) if sc is None else bool(sc)
+
+
+def build_cell(job, robot) -> Cell | None:
+    """The job's cell on ``robot`` (with the job's tool), or None when the job has none
+    (:func:`cell_active`). Raises :class:`planner.errors.JobError` for an obstacle within the
+    clearance of the fixed base, naming it."""
+    from ..errors import JobError
+    if not cell_active(job):
+        return None
+    t = job.tool
+    shapes, allowed, notes = arm_shapes(robot, t.radius_mm, t.mesh, t.mesh_scale)
+    cell = Cell(robot, shapes, obstacle_shapes(job), job.clearance_mm / 1000.0, allowed, notes, self_checked(job))
+    if not len(cell.pairs):
+        return cell
+    from .check import distances
+    D = distances(cell, np.asarray(robot.home, dtype=float)[None], refine_below=math.inf).d[0]
+    base = [k for k in range(cell.R) if cell.shapes[k].frame == 0]
+    errs = []
+    keep = np.ones(len(cell.pairs), dtype=bool)
+    dropped = []
+    for p, (a, b) in enumerate(cell.pairs):
+        fixed_a = a in base
+        if b >= cell.R and fixed_a:           # base_link and an obstacle: fixed, checked now
+            keep[p] = False
+            if D[p] < cell.clearance:
+                o = b - cell.R
+                errs.append((f"obstacles[{o}]", f"{cell.names[b]!r} is within the clearance of the robot's base "
+                                                f"({cell.describe(p, D[p])}; clearance_mm = {job.clearance_mm:g}): "
+                                                f"move it, or lower clearance_mm"))
+        elif b < cell.R and D[p] < cell.clearance:   # two arm shapes that meet at home
+            keep[p] = False
+            dropped.append("-".join(sorted(cell.pair_names(p))))
+    if errs:
+        raise JobError(errs)
+    cell._set_pairs(cell.pairs[keep])
+    if dropped:
+        cell.notes.append(f"self-collision: {len(dropped)} link pair(s) closer than the clearance at the robot's home "
+                          f"are not checked ({', '.join(sorted(set(dropped)))})")
+    return cell
+
+
+__all__ = ["Cell", "ConfigCheck", "build_cell", "cell_active", "self_checked", "arm_shapes", "obstacle_shapes", "LINKS",
+           "DEFAULT_TOOL_RADIUS_MM"]

@@ -1,0 +1,199 @@
+"""Distances between the arm and the cell, at configurations and along motions, with a guarantee.
+
+**At a configuration** (:func:`distances`): for every checked pair of shapes, a lower bound of
+their distance from the bounding capsules and boxes in numpy (the broad phase, over all
+configurations at once: the segment-to-segment distance of the two bounding capsules minus
+their radii, and the distance between the two axis-aligned boxes around them; the larger of
+the two), made exact with coal (``coal.distance``, GJK) for the pairs whose bound is below the
+refinement threshold. Capsule and sphere pairs are exact already (the capsules *are* the shapes).
+So every value below the threshold is the true distance, and every value above it a true lower
+bound: a configuration is in collision exactly when some pair is closer than the clearance.
+
+**Along a motion** (:func:`check_motions`): conservative advancement (Mirtich 1996; the method
+of coal's own continuous collision and of FCL's ``conservativeAdvancement``). Along a straight
+joint-space move ``q(s) = qa + s (qb - qa)``, ``s`` in [0, 1], no point of a shape moves farther
+than ``m = sum_j R_jk |dtheta_j|``: the velocity of a point is ``sum_j dtheta_j z_j x (p - o_j)``
+and ``|p - o_j| <= R_jk``, a bound of the distance from joint j's axis of any point of shape k
+valid at every configuration (the lengths of the links between, by the triangle inequality,
+plus the shape's own extent: :func:`motion_radii`). So if a pair is at distance ``d`` at ``s``,
+it stays at least the clearance ``c`` apart on ``[s, s + (d - c) / m]``, and the check advances
+by the smallest such step over the pairs. For a link and a fixed obstacle ``m`` is the link's
+bound over every joint that moves it; for two links only the joints between them count (the
+joints before both move the two rigidly together), with the farther link's radii. It declares a collision where some
+pair comes within ``c + CA_TOL_M`` (so a move that passes within 0.5 mm above the clearance may
+be refused; none that comes closer than the clearance passes), and refuses a move it has not
+proven after :data:`MAX_CA_STEPS` steps. No sample spacing is involved: a plate of any
+thickness between two configurations is found (tests/cell/test_motion.py).
+
+A sampled path (the IK samples of a linear move, the samples of the timed trajectory) is
+checked as the polyline through its samples, piece by piece, with the same bound; how far the
+controller's path departs from that polyline between two samples is the interpolation's own
+error (below 1e-6 rad for the trajectory's 4 ms samples, ``planner.timing.verify``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: a move is refused where a pair comes within the clearance plus this (m): the advancement's
+#: least step is then CA_TOL_M / (the move's largest point motion), so the number of steps is bounded
+CA_TOL_M = 5e-4
+#: the most advancement steps of one move before it is refused as not proven clear
+MAX_CA_STEPS = 4000
+#: pairs whose broad-phase bound is below the clearance plus this (m) get coal's exact distance
+REFINE_BAND_M = 0.05
+
+
+def segment_distances(p1, q1, p2, q2) -> np.ndarray:
+    """Distance between segments ``p1 -> q1`` and ``p2 -> q2`` (arrays (..., 3), broadcast);
+    Ericson, Real-Time Collision Detection, 5.1.9 (closest points of two segments), with the
+    degenerate cases (a segment of no length) handled."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a = (d1 * d1).sum(-1)
+    e = (d2 * d2).sum(-1)
+    f = (d2 * r).sum(-1)
+    c = (d1 * r).sum(-1)
+    b = (d1 * d2).sum(-1)
+    eps = 1e-18
+    pa, pe = a > eps, e > eps                 # which segments have a length
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = a * e - b * b
+        # both segments: the closest points of the lines, clamped to the first, then the second
+        s = np.where(denom > 1e-12 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        t = (b * s + f) / e
+        s = np.where(t < 0.0, np.clip(-c / a, 0.0, 1.0), np.where(t > 1.0, np.clip((b - c) / a, 0.0, 1.0), s))
+        t = np.clip(t, 0.0, 1.0)
+        # the second is a point: the first's closest point to it; the first is a point: the second's
+        s = np.where(pe, s, np.clip(-c / a, 0.0, 1.0))
+        t = np.where(pe, t, 0.0)
+        s = np.where(pa, s, 0.0)
+        t = np.where(pa, t, np.where(pe, np.clip(f / e, 0.0, 1.0), 0.0))
+    diff = (p1 + d1 * s[..., None]) - (p2 + d2 * t[..., None])
+    return np.sqrt((diff * diff).sum(-1))
+
+
+@dataclass
+class Distances:
+    """Pair distances at N configurations: ``d`` (N, P) m (exact below ``refined_below``, a
+    lower bound above it) and the link frames used (N, 7, 4, 4: ``base_link``..``link6``)."""
+
+    d: np.ndarray
+    frames: np.ndarray
+    refined_below: float
+
+
+def distances(cell, q: np.ndarray, refine_below: float | None = None) -> Distances:
+    """Every checked pair's distance at controller joints ``q`` (N, 6) (see the module docstring);
+    exact where below ``refine_below`` (default: the clearance plus :data:`REFINE_BAND_M`)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    N = len(q)
+    thr = cell.clearance + REFINE_BAND_M if refine_below is None else float(refine_below)
+    F = cell.link_frames(q)                                # (N, 7, 4, 4)
+    Fs = F[:, cell.frame_of]                               # (N, R, 4, 4)
+    R_, t_ = Fs[..., :3, :3], Fs[..., :3, 3]
+    a = np.einsum("nrij,rj->nri", R_, cell.p0) + t_
+    b = np.einsum("nrij,rj->nri", R_, cell.p1) + t_
+    O = len(cell.obstacles)
+    A = np.concatenate([a, np.broadcast_to(cell.obs_p0, (N, O, 3))], axis=1)
+    B = np.concatenate([b, np.broadcast_to(cell.obs_p1, (N, O, 3))], axis=1)
+    pa, pb = cell.pairs[:, 0], cell.pairs[:, 1]
+    d = segment_distances(A[:, pa], B[:, pa], A[:, pb], B[:, pb]) - cell.radius[pa] - cell.radius[pb]
+    env = cell.env_pairs                                   # pairs whose second shape is an obstacle
+    if env.any():
+        ra = cell.radius[pa[env]]
+        lo = np.minimum(A[:, pa[env]], B[:, pa[env]]) - ra[:, None]
+        hi = np.maximum(A[:, pa[env]], B[:, pa[env]]) + ra[:, None]
+        olo, ohi = cell.obs_lo[pb[env] - cell.R], cell.obs_hi[pb[env] - cell.R]
+        gap = np.maximum(np.maximum(olo - hi, lo - ohi), 0.0)
+        g = np.sqrt((gap * gap).sum(-1))
+        de = d[:, env]
+        d[:, env] = np.where(g > de, g, de)     # boxes that meet say nothing: an overlap's depth stays
+    rows, cols = np.nonzero((d < thr) & ~cell.exact_pairs)
+    if rows.size:
+        d[rows, cols] = cell.exact_distances(Fs, rows, cols)
+    return Distances(d=d, frames=F, refined_below=thr)
+
+
+@dataclass
+class MotionCheck:
+    """The result of :func:`check_motions` for E moves.
+
+    Attributes
+    ----------
+    ok : (E,) bool
+        Proven to keep the clearance on the whole move.
+    s : (E,) float
+        Where a refused move was refused (fraction of the move, 0..1); NaN when ok.
+    pair : (E,) int
+        The pair found too close there (index into ``cell.pairs``); -1 when ok or unproven.
+    dist : (E,) float
+        That pair's distance there (m); NaN when ok.
+    min_bound : (E,) float
+        The least distance bound met along the move (a lower bound of its clearance, m).
+    steps : int
+        Advancement steps taken (the longest move's).
+    """
+
+    ok: np.ndarray
+    s: np.ndarray
+    pair: np.ndarray
+    dist: np.ndarray
+    min_bound: np.ndarray
+    steps: int
+
+
+def motion_bounds(cell, qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
+    """(E, P): how far, at most, the shapes of each pair move relative to each other along each
+    straight joint move ``qa -> qb`` (m; the module docstring's ``m``)."""
+    dth = np.abs((np.asarray(qb, dtype=float) - np.asarray(qa, dtype=float)) @ cell.robot.chain.joint_map.T)
+    return dth @ cell.pair_motion_radius
+
+
+def check_motions(cell, qa: np.ndarray, qb: np.ndarray, max_steps: int = MAX_CA_STEPS) -> MotionCheck:
+    """Conservative advancement along E straight joint moves ``qa[e] -> qb[e]`` at once (see the
+    module docstring)."""
+    qa = np.atleast_2d(np.asarray(qa, dtype=float))
+    qb = np.atleast_2d(np.asarray(qb, dtype=float))
+    E = len(qa)
+    c = cell.clearance
+    m = motion_bounds(cell, qa, qb)
+    dq = qb - qa
+    s = np.zeros(E)
+    ok = np.zeros(E, dtype=bool)
+    s_hit = np.full(E, np.nan)
+    pair = np.full(E, -1)
+    dist = np.full(E, np.nan)
+    min_bound = np.full(E, np.inf)
+    active = np.arange(E)
+    steps = 0
+    while active.size and steps < max_steps:
+        steps += 1
+        D = distances(cell, qa[active] + s[active, None] * dq[active]).d
+        min_bound[active] = np.minimum(min_bound[active], D.min(axis=1) if D.shape[1] else np.inf)
+        close = D < c + CA_TOL_M
+        hit = close.any(axis=1)
+        if hit.any():
+            h = active[hit]
+            k = np.argmin(D[hit], axis=1)
+            s_hit[h], pair[h], dist[h] = s[h], k, D[hit, k]
+        with np.errstate(divide="ignore"):
+            step = np.where(m[active] > 0, (D - c) / m[active], np.inf).min(axis=1) if D.shape[1] else np.full(len(active), np.inf)
+        s_new = s[active] + step
+        done = ~hit & (s_new >= 1.0)
+        ok[active[done]] = True
+        keep = ~hit & ~done
+        s[active[keep]] = s_new[keep]
+        active = active[keep]
+    # the moves still active after max_steps are not proven: refused (pair -1)
+    s_hit[active] = s[active]
+    return MotionCheck(ok=ok, s=np.where(ok, np.nan, s_hit), pair=pair, dist=dist, min_bound=min_bound, steps=steps)
+
+
+def check_path(cell, Q: np.ndarray, max_steps: int = MAX_CA_STEPS) -> MotionCheck:
+    """The polyline through the joint samples ``Q`` (n, 6), piece by piece (n - 1 moves)."""
+    Q = np.asarray(Q, dtype=float)
+    if len(Q) < 2:
+        return check_motions(cell, Q, Q, max_steps)
+    return check_motions(cell, Q[:-1], Q[1:], max_steps)
