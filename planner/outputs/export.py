@@ -58,11 +58,48 @@ def versions() -> dict:
     return out
 
 
+def move_clearances(plan) -> dict:
+    """Move index -> :class:`planner.cell.trajectory.MoveClearance` of a plan with a cell (its
+    least distance over the move's samples, exact, and the pair), empty without one. Like
+    :func:`tcp_speeds`, the last plan's is kept."""
+    cell = plan.selection.cell
+    return {} if cell is None else _clearances(cell, plan.trajectory)
+
+
+@lru_cache(maxsize=1)
+def _clearances(cell, traj) -> dict:
+    from ..cell.trajectory import move_clearances as compute
+    return {m.move: m for m in compute(cell, traj.t, traj.q, traj.durations)}
+
+
+def cell_dict(plan) -> dict | None:
+    """plan.json's ``cell``: the clearance, the obstacles (names, shapes), what the selection
+    dropped and proved, and the least clearance of the whole plan (mm) with its pair."""
+    rep = plan.selection
+    cell, cr = rep.cell, rep.cell_report
+    if cell is None:
+        return None
+    clear = list(move_clearances(plan).values())
+    worst = min(clear, key=lambda m: m.min_m) if clear else None
+    return {"clearance_mm": rep.job.clearance_mm, "self_collision": bool(any(b < cell.R for _, b in cell.pairs)),
+            "obstacles": [{"name": o.name, "shape": o.shape, "frame": o.frame} for o in rep.job.obstacles],
+            "pairs_checked": int(len(cell.pairs)),
+            "dropped_candidates": [{"waypoint": d.waypoint, "label": d.label, "joints_deg": [float(x) for x in np.degrees(d.q)],
+                                    "hits": list(d.hit), "distance_mm": d.distance * 1000.0} for d in cr.dropped],
+            "moves_checked": cr.checked_moves, "moves_refused": sum(len(v) for v in cr.refused.values()),
+            "selection_rounds": cr.rounds, "notes": list(cr.notes),
+            "min_clearance_mm": None if worst is None else worst.min_m * 1000.0,
+            "min_clearance_pair": None if worst is None else list(worst.pair),
+            "min_clearance_move": None if worst is None else worst.move}
+
+
 def move_rows(plan) -> list[dict]:
     """One row per move of the trajectory (every waypoint, then the return home when the
     program has one): what it goes to, its motion, start and duration (s), peak TCP speed
-    (mm/s), and for a linear move its feed and every stretch where the feed was not reached
-    (:attr:`planner.timing.linear.LinearSegment.slowdowns`)."""
+    (mm/s), for a linear move its feed and every stretch where the feed was not reached
+    (:attr:`planner.timing.linear.LinearSegment.slowdowns`), and in a job with a cell the
+    move's least clearance (``min_clearance_mm``, the ``clearance_pair`` and when:
+    :func:`move_clearances`)."""
     traj, job = plan.trajectory, plan.selection.job
     speed = tcp_speeds(plan.selection.robot, traj) * 1000.0
     ends = np.concatenate([traj.segment_start[1:], [traj.duration]])
@@ -74,6 +111,10 @@ def move_rows(plan) -> list[dict]:
         row = {"move": i, "to": name, "motion": job.waypoints[i].motion if i < len(job.waypoints) else "movj",
                "start_s": float(traj.segment_start[i]), "duration_s": float(traj.durations[i]),
                "peak_tcp_speed_mm_s": float(speed[a:b].max()) if b > a else 0.0}
+        mc = move_clearances(plan).get(i)
+        if mc is not None:                  # a job with a cell: the move's least clearance (exact, at its samples)
+            row.update({"min_clearance_mm": mc.min_m * 1000.0, "clearance_pair": list(mc.pair),
+                        "clearance_at_s": mc.t_s})
         if hasattr(seg, "line"):            # a linear move (planner.timing.linear, .blend)
             row["feed_mm_s"] = seg.line.feed * 1000.0
             row["feed_not_reached"] = [{"from_mm": s.from_mm, "to_mm": s.to_mm, "speed_mm_s": s.speed_mm_s, "at_mm": s.at_mm,
@@ -98,6 +139,7 @@ def plan_json(plan) -> str:
                    "durations_s": [float(x) for x in traj.durations], "notes": list(traj.notes),
                    "samples": int(len(traj.t)), "moves": move_rows(plan)},
         "program": {"dialect": plan.dialect, "file": plan.program_file, "files": list(plan.program_files)},
+        "cell": cell_dict(plan),
         "stage_seconds": plan.stage_seconds,
         "versions": dict(versions()),
     }
