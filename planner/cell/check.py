@@ -56,8 +56,7 @@ def segment_distances(p1, q1, p2, q2) -> np.ndarray:
     f = (d2 * r).sum(-1)
     c = (d1 * r).sum(-1)
     b = (d1 * d2).sum(-1)
-    eps = 1e-18
-    pa, pe = a > eps, e > eps                 # which segments have a length
+    pa, pe = a > 0.0, e > 0.0                 # which segments have a length
     with np.errstate(divide="ignore", invalid="ignore"):
         denom = a * e - b * b
         # both segments: the closest points of the lines, clamped to the first, then the second

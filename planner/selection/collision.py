@@ -274,5 +274,5 @@ def _describe_refused(cands, start, i: int, bad: dict) -> str:
             parts.append(f"to {lab}: clearance not proven within the advancement's step limit")
         else:
             how = f"overlap ({-dist * 1e3:.1f} mm deep)" if dist < 0 else f"{dist * 1e3:.1f} mm apart"
-            parts.append(f"to {lab}: {names[0]} and {names[1]} {how} at {100 * s:.0f} % of the move")
+            parts.append(f"to {lab}: {names[0]} and {names[1]} {how} at {100 * s:.1f} % of the move")
     return "; ".join(parts)
