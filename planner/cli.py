@@ -183,7 +183,7 @@ def cmd_compare(args) -> int:
         print(compare_table(rows, reports[0].robot.joint_names))
         for rep in reports:
             sel = rep.selection
-            near = [i for i in range(len(job.waypoints)) if sel.status == "ok"
+            near = [i for i in range(len(rep.job.waypoints)) if sel.status == "ok"
                     and rep.candidates.rungs[i].sin_theta5[sel.index[i]] < np.sin(np.radians(NEAR_SINGULAR_DEG))]
             notes = []
             if near:

@@ -35,7 +35,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict, ValidationError,
-                      model_validator)
+                      ValidationInfo, field_validator, model_validator)
 from pydantic_core import PydanticCustomError
 
 from kinematics.tolerances import ORTHONORMAL_TOL
@@ -213,7 +213,16 @@ class Pin(_Model):
 
 
 class Waypoint(_Model):
-    """One target: TCP position (mm) and exactly one orientation, in the work frame."""
+    """One target: TCP position (mm) and exactly one orientation, in the work frame.
+
+    ``approach_mm`` / ``retract_mm`` (> 0, with a full orientation): the tool comes in to the
+    target, and leaves it, on a straight line along ``approach_axis`` (a unit vector in the TCP
+    frame, default ``[0, 0, -1]``: the approach point is ``T_work_tcp @ Trans(approach_mm * axis)``,
+    back along the tool axis), as MOVL moves at ``approach_fl_mm_s`` / ``retract_fl_mm_s``
+    (default ``fl_mm_s``, else the job's). The move into the approach point is the waypoint's
+    ``motion`` with its ``fj``; the target is an exact stop; the retract ends with the waypoint's
+    ``pl``. :func:`planner.approach.expand` makes them plain waypoints.
+    """
 
     name: Name | None = Field(None, description=f"at most {MAX_NAME_CHARS} characters, one line")
     xyz_mm: Vec3
@@ -227,6 +236,49 @@ class Waypoint(_Model):
     pl: Int = Field(10, ge=0, le=100, description="blending level (0 = stop exactly)")
     duration_s: Number | None = Field(None, gt=0.0, description="duration of the move into it, for the 'fixed' time law")
     pin: Pin | None = None
+    # approach and retract (planner/approach.py expands them into plain waypoints); declared
+    # after the orientation so that their checks see it
+    approach_mm: Number | None = Field(None, gt=0.0, description="come in to the target along the approach axis "
+                                                                 "from this far (mm): a MOVL into the target")
+    retract_mm: Number | None = Field(None, gt=0.0, description="leave the target along the approach axis this far "
+                                                                "(mm): a MOVL out of it")
+    approach_axis: Vec3 | None = Field(None, description="the unit vector in the TCP frame the approach point lies "
+                                                         "along from the target (default [0, 0, -1]: back along the "
+                                                         "tool axis); the retract goes out along it too")
+    approach_fl_mm_s: Number | None = Field(None, gt=0.0, description="linear feed of the approach move, mm/s "
+                                                                      "(default: fl_mm_s, else the job's)")
+    retract_fl_mm_s: Number | None = Field(None, gt=0.0, description="linear feed of the retract move, mm/s "
+                                                                     "(default: fl_mm_s, else the job's)")
+
+    @field_validator("approach_mm", "retract_mm")
+    @classmethod
+    def _full_orientation(cls, v, info: ValidationInfo):
+        d = info.data
+        if v is not None and d.get("approach") is not None and all(d.get(k) is None for k in ("noa", "rpy_deg", "quat_wxyz")):
+            raise ValueError("needs a full orientation (noa, rpy_deg or quat_wxyz), not approach only: the line "
+                             "runs along the TCP's axes and keeps the target's orientation")
+        return v
+
+    @field_validator("approach_axis")
+    @classmethod
+    def _unit_axis(cls, v, info: ValidationInfo):
+        if v is None:
+            return v
+        na = math.sqrt(_dot(v, v))
+        if abs(na - 1.0) > ORTHO_TOL:
+            raise ValueError(f"not a unit vector (|a| = {na:.9g})")
+        d = info.data
+        if "approach_mm" in d and "retract_mm" in d and d["approach_mm"] is None and d["retract_mm"] is None:
+            raise ValueError("given without approach_mm or retract_mm (it is the direction of their line)")
+        return v
+
+    @field_validator("approach_fl_mm_s", "retract_fl_mm_s")
+    @classmethod
+    def _feed_of_a_move(cls, v, info: ValidationInfo):
+        move = "approach_mm" if info.field_name == "approach_fl_mm_s" else "retract_mm"
+        if v is not None and move in info.data and info.data[move] is None:
+            raise ValueError(f"given without {move} (it is the feed of that move)")
+        return v
 
     @model_validator(mode="after")
     def _one_orientation(self):
@@ -449,7 +501,7 @@ def problems(errors: list, drop: int = 0) -> list[tuple[str, str]]:
 _LENGTHS = ((("work_frame",), "xyz_mm"), (("tool",), "xyz_mm"), (("tool",), "length_mm"), (("tool",), "radius_mm"),
             (("tool",), "cog_mm"), (("sampling",), "movl_step_mm"), ((), "fl_mm_s"), ((), "clearance_mm"))
 _OB_LENGTHS = ("size_mm", "radius_mm", "length_mm", "xyz_mm")
-_WP_LENGTHS = ("xyz_mm", "fl_mm_s")
+_WP_LENGTHS = ("xyz_mm", "fl_mm_s", "approach_mm", "retract_mm", "approach_fl_mm_s", "retract_fl_mm_s")
 
 
 def _from_metres(data: dict) -> dict:

@@ -28,7 +28,8 @@ if TYPE_CHECKING:
 @dataclass
 class SelectionReport:
     """Targets, candidates and the chosen configuration sequence of a job
-    (:func:`planner.pipeline.run_selection`)."""
+    (:func:`planner.pipeline.run_selection`). ``job`` is the job the stages ran on: the user's
+    with its approach and retract moves as waypoints (``source_job`` is the user's then)."""
 
     job: Job
     robot: RobotSpec              # with the job's tool
@@ -40,6 +41,17 @@ class SelectionReport:
     segments: dict                # waypoint index -> planner.selection.movl.Segment
     cell: Any = None              # planner.cell.Cell of a job with a cell, else None
     cell_report: Any = None       # planner.selection.collision.CellReport (what the cell dropped and refused)
+    #: the job as the user gave it, when ``job`` is its expansion (planner/approach.py: approach
+    #: and retract moves as plain waypoints); None: ``job`` is the user's
+    source_job: Job | None = None
+    #: per waypoint of ``job``: (the user's waypoint index, role "approach" | "target" | "retract")
+    #: (planner.approach.Origin); None: each is the user's own (role "target")
+    origin: tuple | None = None
+
+    @property
+    def user_job(self) -> Job:
+        """The job as the user gave it (plan.json's, the log's)."""
+        return self.source_job if self.source_job is not None else self.job
 
 
 @dataclass

@@ -39,7 +39,25 @@ def _check_movl(job: Job, has_rot: np.ndarray) -> None:
 
 
 def run_selection(job: Job, profile: str | Profile | None = None) -> SelectionReport:
-    """Targets, candidates and the optimal configuration sequence of a job."""
+    """Targets, candidates and the optimal configuration sequence of a job, its approach and
+    retract moves expanded into waypoints first (:func:`planner.approach.expand`; the report's
+    ``job`` is the expanded one, ``source_job`` the user's). What the stages say of an expanded
+    waypoint (errors, failures, warnings) names the user's: ``waypoints[2] (approach of 'pick')``."""
+    from .approach import Restater, expand, restated
+    expanded, origin = expand(job)
+    if expanded is job:
+        return _run_selection(job, profile)
+    say = Restater(job, expanded, origin)
+    with restated(say):
+        rep = _run_selection(expanded, profile)
+    sel = rep.selection
+    sel.failed = [(i, say.text(r)) for i, r in sel.failed]
+    sel.warnings = [say.text(w) for w in sel.warnings]
+    rep.source_job, rep.origin = job, origin
+    return rep
+
+
+def _run_selection(job: Job, profile: str | Profile | None = None) -> SelectionReport:
     robot = resolve_robot(job)
     prof = profile if isinstance(profile, Profile) else get_profile(profile or job.profile or DEFAULT_PROFILE, job.weights)
     q_start = start_joints(job, robot)
@@ -105,6 +123,14 @@ class MoveSettings:
 
 
 def move_settings(rep: SelectionReport, dialect: str | None = None) -> MoveSettings:
+    """:func:`_move_settings`, its errors in the user's words (planner/approach.py); its warnings
+    stay in the indices of ``rep.job`` (:func:`time_selection`'s notes restate them)."""
+    from .approach import restated, restater
+    with restated(restater(rep)):
+        return _move_settings(rep, dialect)
+
+
+def _move_settings(rep: SelectionReport, dialect: str | None = None) -> MoveSettings:
     """Feeds and blending levels of a selected job (:class:`MoveSettings`). A linear feed
     above the robot's max TCP speed is an error naming the waypoint, unless the job says
     ``clamp_feed = true`` (then it is lowered to the maximum, with a warning). A corner between
@@ -171,6 +197,22 @@ def linear_paths(rep: SelectionReport, feeds_mm_s: dict) -> dict:
 def time_selection(rep: SelectionReport, mode: str = "ptp", dt: float | None = None, blend: str = "heuristic",
                    return_home_fj: float | None = None, return_home_pl: int = 10, dialect: str | None = None,
                    settings: MoveSettings | None = None):
+    """:func:`_time_selection`, in the user's words where the job was expanded (planner/approach.py):
+    its errors, its notes and the names of its moves."""
+    import dataclasses
+
+    from .approach import restated, restater
+    say = restater(rep)
+    with restated(say):
+        traj = _time_selection(rep, mode, dt, blend, return_home_fj, return_home_pl, dialect, settings)
+    if say is None:
+        return traj
+    return dataclasses.replace(traj, notes=[say.text(n) for n in traj.notes], moves=tuple(say.text(m) for m in traj.moves))
+
+
+def _time_selection(rep: SelectionReport, mode: str = "ptp", dt: float | None = None, blend: str = "heuristic",
+                    return_home_fj: float | None = None, return_home_pl: int = 10, dialect: str | None = None,
+                    settings: MoveSettings | None = None):
     """The time law of a selected job (:func:`planner.timing.time_path`, verified): every move
     of its program. The job's ``fj`` / ``pl`` per waypoint (PL as :func:`move_settings`
     makes it), the linear moves along their line at their feed, and for ``mode = "fixed"``
@@ -280,7 +322,7 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
     stages["timing"] = time.perf_counter() - t0
     stage("program")
     t0 = time.perf_counter()
-    W = len(job.waypoints)
+    W = len(rep.job.waypoints)     # the expanded job's (approach and retract moves included)
     pl = traj.pl[:W] if len(traj.pl) >= W else settings.pl     # as timed (a blend that did not verify stops)
     program = program_from_selection(rep, return_home_fj=fj_home, return_home_pl=pl_home,
                                      feeds_mm_s=settings.feeds_mm_s, pl=pl, final_stop=d.final_exact_stop)

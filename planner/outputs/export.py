@@ -100,6 +100,7 @@ def move_rows(plan) -> list[dict]:
     (:attr:`planner.timing.linear.LinearSegment.slowdowns`), and in a job with a cell the
     move's least clearance (``min_clearance_mm``, the ``clearance_pair`` and when:
     :func:`move_clearances`)."""
+    from ..approach import origin_dict
     traj, job = plan.trajectory, plan.selection.job
     speed = tcp_speeds(plan.selection.robot, traj) * 1000.0
     ends = np.concatenate([traj.segment_start[1:], [traj.duration]])
@@ -109,6 +110,7 @@ def move_rows(plan) -> list[dict]:
         b = int(np.searchsorted(traj.t, ends[i] + 1e-9))
         name = traj.moves[i] if i < len(traj.moves) else f"waypoints[{i}]"
         row = {"move": i, "to": name, "motion": job.waypoints[i].motion if i < len(job.waypoints) else "movj",
+               "origin": origin_dict(plan.selection, i) if i < len(job.waypoints) else None,
                "start_s": float(traj.segment_start[i]), "duration_s": float(traj.durations[i]),
                "peak_tcp_speed_mm_s": float(speed[a:b].max()) if b > a else 0.0}
         mc = move_clearances(plan).get(i)
@@ -130,7 +132,7 @@ def plan_json(plan) -> str:
     for i, w in enumerate(d["waypoints"]):
         w["time_s"] = float(traj.t[traj.waypoint_sample[i]])
     out = {
-        "job": rep.job.model_dump(mode="json"),
+        "job": rep.user_job.model_dump(mode="json"),      # the job as given (approach/retract not expanded)
         "robot": {"name": rep.robot.name, "title": rep.robot.title,
                   "tool_mm": None if rep.robot.tool_length_m is None else rep.robot.tool_length_m * 1000.0,
                   "joint_names": list(rep.robot.joint_names)},

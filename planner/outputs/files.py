@@ -185,7 +185,7 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
             s = plan_summary(p)
             summary = mcap_plan_summary(p.selection.robot, p.trajectory,
                                         extra={"cycle_time_s": s.cycle_time_s, "profile": s.profile})
-            write_mcap(tmp / "trajectory.mcap", p.selection.robot, p.trajectory, job=p.selection.job.model_dump(mode="json"),
+            write_mcap(tmp / "trajectory.mcap", p.selection.robot, p.trajectory, job=p.selection.user_job.model_dump(mode="json"),
                        T_targets=p.selection.T_base_tcp, summary=summary,
                        start_time_ns=p.created_ns, tcp_lines=programmed_lines(p.trajectory))
         if png:

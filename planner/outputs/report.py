@@ -20,10 +20,14 @@ from ..model import SelectionReport
 
 
 def selection_dict(rep: SelectionReport) -> dict:
+    """The selection as plain data: one row per waypoint of ``rep.job`` (approach and retract
+    moves included), each with its ``origin``: the user's waypoint and the role (planner/approach.py)."""
+    from ..approach import origin_dict
     s = rep.selection
     wps = []
     for i, wp in enumerate(rep.job.waypoints):
-        row: dict[str, Any] = {"index": i, "name": wp.name, "xyz_mm": list(wp.xyz_mm), "motion": wp.motion}
+        row: dict[str, Any] = {"index": i, "name": wp.name, "xyz_mm": list(wp.xyz_mm), "motion": wp.motion,
+                               "origin": origin_dict(rep, i)}
         if s.status == "ok":
             lab = s.labels[i]
             row.update({

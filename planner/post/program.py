@@ -43,7 +43,11 @@ def program_from_selection(rep, *, return_home_fj: float | None = None, return_h
     feeds and blending levels as timed (:func:`planner.pipeline.move_settings`), default the
     job's. ``final_stop``: the last move is an exact stop (PL 0; ``Dialect.final_exact_stop``)."""
     from kinematics.transforms import matrix_to_rpy
+
+    from ..approach import restater
     sel = rep.selection
+    r = restater(rep)          # an expanded job's waypoints in the user's words (planner/approach.py)
+    say = r.text if r is not None else str
     if sel.status != "ok":
         raise JobError([("waypoints", f"no program: the selection is {sel.status}")])
     moves: list[JointMove | LinearMove] = []
@@ -58,7 +62,7 @@ def program_from_selection(rep, *, return_home_fj: float | None = None, return_h
             rpy = np.degrees(matrix_to_rpy(R))
             fl = (feeds_mm_s or {}).get(i, wp.fl_mm_s if wp.fl_mm_s is not None else rep.job.fl_mm_s)
             if wp.fl_mm_s is None:
-                comments.append(f"waypoints[{i}]: movl without fl_mm_s, the job's FL{fl:g} used")
+                comments.append(say(f"waypoints[{i}]: movl without fl_mm_s, the job's FL{fl:g} used"))
             moves.append(LinearMove(tuple(float(x) for x in wp.xyz_mm), tuple(float(x) for x in rpy), float(fl), pls[i],  # type: ignore[arg-type]  # 3 values each: mypy types tuple() as tuple[float, ...]
                                     joints_deg=tuple(float(x) for x in q_deg[i]), name=wp.name))
     if return_home_fj is not None:
