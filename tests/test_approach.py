@@ -370,3 +370,18 @@ def test_fixed_law_times_the_lines_and_names_missing_durations():
     want = [1.875 * 50 / 80, 1.875 * 30 / 40, 1.875 * 50 / 100, 1.875 * 30 / 60]
     got = [p.trajectory.durations[k] for k in (3, 4, 7, 9)]
     assert np.all(np.array(got) >= want) and np.all(np.array(got) - want < p.trajectory.dt + 1e-9)
+
+
+def test_every_output_file_is_written(paper_plan, tmp_path):
+    """``sixr plan``'s files for a job with approaches: the log carries the user's job, the CSV
+    every sample, the plot its moves."""
+    from planner.outputs.files import write_outputs
+    from planner.outputs.mcap_read import read_mcap
+    names = {f.name for f in write_outputs(paper_plan, tmp_path / "out")}
+    assert {"plan.json", "trajectory.csv", "trajectory.mcap", "joints.png", "program.nc"} <= names
+    log = read_mcap(tmp_path / "out" / "trajectory.mcap")
+    assert len(log["messages"]["/joint_states"]) == len(paper_plan.trajectory.t)
+    job = json.loads(log["metadata"]["job"]["json"])
+    assert len(job["waypoints"]) == 8 and job["waypoints"][2]["approach_mm"] == 50.0     # the job as given
+    text = (tmp_path / "out" / "program.nc").read_text()
+    assert text.count("MOVL") == 4 and "// waypoints[2] (retract of '3 right')" not in text   # both feeds given
