@@ -35,7 +35,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict, ValidationError,
-                      ValidationInfo, field_validator, model_validator)
+                      ValidationInfo, field_validator, model_serializer, model_validator)
 from pydantic_core import PydanticCustomError
 
 from kinematics.tolerances import ORTHONORMAL_TOL
@@ -212,6 +212,10 @@ class Pin(_Model):
     wrist: Literal["noflip", "flip"] | None = None
 
 
+#: the waypoint's approach and retract fields (planner/approach.py)
+_APPROACH_FIELDS = ("approach_mm", "retract_mm", "approach_axis", "approach_fl_mm_s", "retract_fl_mm_s")
+
+
 class Waypoint(_Model):
     """One target: TCP position (mm) and exactly one orientation, in the work frame.
 
@@ -249,6 +253,17 @@ class Waypoint(_Model):
                                                                       "(default: fl_mm_s, else the job's)")
     retract_fl_mm_s: Number | None = Field(None, gt=0.0, description="linear feed of the retract move, mm/s "
                                                                      "(default: fl_mm_s, else the job's)")
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        """The approach fields are left out of a dump where they are not given: a job without
+        approaches dumps (plan.json, the MCAP log) as it did before they existed."""
+        d = handler(self)
+        if isinstance(d, dict):
+            for k in _APPROACH_FIELDS:
+                if k in d and d[k] is None:
+                    del d[k]
+        return d
 
     @field_validator("approach_mm", "retract_mm")
     @classmethod

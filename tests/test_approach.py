@@ -385,3 +385,15 @@ def test_every_output_file_is_written(paper_plan, tmp_path):
     assert len(job["waypoints"]) == 8 and job["waypoints"][2]["approach_mm"] == 50.0     # the job as given
     text = (tmp_path / "out" / "program.nc").read_text()
     assert text.count("MOVL") == 4 and "// waypoints[2] (retract of '3 right')" not in text   # both feeds given
+
+
+def test_the_dump_leaves_out_approach_fields_not_given():
+    """A job without approaches dumps as before the fields existed (plan.json, the MCAP log's
+    recorded bytes); one with them dumps what it gives and reads back equal."""
+    plain = parse_job(tomllib.loads(PAPER.read_text()))
+    assert not {"approach_mm", "retract_mm", "approach_axis", "approach_fl_mm_s", "retract_fl_mm_s"} & \
+        set(plain.model_dump(mode="json")["waypoints"][0])
+    job = parse_job(paper_dict())
+    d = json.loads(job.model_dump_json())
+    assert d["waypoints"][4]["approach_mm"] == 50.0 and "retract_mm" not in d["waypoints"][4]
+    assert parse_job(d) == job
