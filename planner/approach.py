@@ -76,7 +76,7 @@ def offset_xyz_mm(wp: Waypoint, distance_mm: float) -> list[float]:
 def _named(wp: Waypoint, i: int, role: str) -> str:
     from .job import MAX_NAME_CHARS
     tail = f" {role}"
-    base = wp.name if wp.name is not None else f"waypoints[{i}]"
+    base = wp.name or f"waypoints[{i}]"
     return base[:MAX_NAME_CHARS - len(tail)] + tail
 
 
@@ -134,7 +134,7 @@ def where(source: Job, o: Origin) -> str:
     if o.role == "target":
         return f"waypoints[{o.waypoint}]"
     name = source.waypoints[o.waypoint].name
-    return f"waypoints[{o.waypoint}] ({o.role}" + (f" of {name!r})" if name is not None else ")")
+    return f"waypoints[{o.waypoint}] ({o.role}" + (f" of {name!r})" if name else ")")
 
 
 #: a field of an expanded waypoint -> the user's field, per role (the others are the waypoint's own)

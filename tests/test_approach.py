@@ -397,3 +397,14 @@ def test_the_dump_leaves_out_approach_fields_not_given():
     d = json.loads(job.model_dump_json())
     assert d["waypoints"][4]["approach_mm"] == 50.0 and "retract_mm" not in d["waypoints"][4]
     assert parse_job(d) == job
+
+
+def test_an_unnamed_waypoints_approach_is_named_by_its_index():
+    d = {"robot": "lai6r", "waypoints": [
+        {"xyz_mm": [300.0, 0.0, 700.0], "rpy_deg": [0.0, 180.0, 0.0]},
+        {"xyz_mm": [300.0, 100.0, 700.0], "rpy_deg": [0.0, 180.0, 0.0], "approach_mm": 3000.0, "name": ""}]}
+    rep = run_selection(parse_job(d))
+    # the candidates stage says "waypoints[1] (waypoints[1] approach)": the user reads one name
+    (_, why), = rep.selection.failed
+    assert why.startswith("waypoints[1] (approach): beyond reach by ") and why.count("waypoints") == 1, why
+    assert [w.name for w in rep.job.waypoints] == [None, "waypoints[1] approach", ""]
