@@ -196,7 +196,41 @@ def urdf_limits(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     return np.minimum(a, b).sum(axis=1), np.maximum(a, b).sum(axis=1)
 
 
-def urdf(robot, *, name: str | None = None) -> str:
+#: the collision shape kinds :func:`urdf` writes (``planner.cell.shapes.KINDS``)
+COLLISION_KINDS = ("capsule", "sphere", "cylinder", "box", "mesh")
+
+
+def _collision_elements(link: str, shapes: list, origin) -> list[str]:
+    """``<collision>`` elements of one link's shapes ``(kind, T_link_shape, dims, mesh)`` (m):
+    a capsule is a ``<cylinder>`` of its segment and a ``<sphere>`` at each end (URDF 1.0 has
+    no capsule; the union is the capsule); the others are URDF's own geometry."""
+    out = []
+    for k, (kind, T, dims, mesh) in enumerate(shapes):
+        T = np.asarray(T, dtype=float)
+        if kind == "capsule":
+            r, L = dims
+            geoms = [(T, f'<cylinder radius="{r:.12g}" length="{L:.12g}"/>')]
+            for end, z in (("a", -L / 2.0), ("b", L / 2.0)):
+                Te = T.copy()
+                Te[:3, 3] = T[:3, :3] @ np.array([0.0, 0.0, z]) + T[:3, 3]
+                geoms.append((Te, f'<sphere radius="{r:.12g}"/>'))
+        elif kind == "sphere":
+            geoms = [(T, f'<sphere radius="{dims[0]:.12g}"/>')]
+        elif kind == "cylinder":
+            geoms = [(T, f'<cylinder radius="{dims[0]:.12g}" length="{dims[1]:.12g}"/>')]
+        elif kind == "box":
+            geoms = [(T, f'<box size="{dims[0]:.12g} {dims[1]:.12g} {dims[2]:.12g}"/>')]
+        elif kind == "mesh":
+            s = f"{dims[0]:.12g}"
+            geoms = [(T, f'<mesh filename="{escape(str(mesh), {chr(34): "&quot;"})}" scale="{s} {s} {s}"/>')]
+        else:
+            raise ValueError(f"collision shape {k} of {link}: unknown kind {kind!r} (known: {', '.join(COLLISION_KINDS)})")
+        for j, (Tg, g) in enumerate(geoms):
+            out.append(f'    <collision name="{link}_{kind}{k}_{j}">{origin(Tg)}<geometry>{g}</geometry></collision>')
+    return out
+
+
+def urdf(robot, *, name: str | None = None, collision: list | None = None) -> str:
     """URDF text of the chain: links ``base_link``, ``link1..link6``, ``tcp``; joints ``joint1..6``.
 
     Joint variables are the D-H joint variables (``M q``); with a diagonal ``joint_map`` the
@@ -209,6 +243,15 @@ def urdf(robot, *, name: str | None = None) -> str:
     from its own origin to the next link's origin (:func:`visual_segments`; ``link6`` also the
     tool from the flange to the TCP) and a short housing along its joint axis. Cylinders are
     centred on their ``<origin>``, whose z axis is the segment direction.
+
+    Collision geometry: ``collision`` is a list of ``(link, kind, T_link_shape, dims[, mesh])``
+    (``link`` one of ``base_link``, ``link1``..``link6``; ``kind`` one of
+    :data:`COLLISION_KINDS`; ``T_link_shape`` (4, 4) in the link frame, m; ``dims`` as
+    ``planner.cell.shapes.Shape.dims``: capsule / cylinder ``(radius, length)`` centred on z,
+    sphere ``(radius,)``, box ``(x, y, z)`` full edges, mesh ``(scale,)`` with the file path as
+    the fifth item), e.g. ``planner.cell.urdf_collision(robot)``; each becomes ``<collision>``
+    elements of its link (a capsule: a cylinder and two spheres, URDF 1.0 having no capsule).
+    None (the default) writes no collision elements. The visual geometry is the same either way.
     """
     chain = chain_of(robot)
     robot_name = name or chain.name
@@ -221,6 +264,12 @@ def urdf(robot, *, name: str | None = None) -> str:
         lines.append(f'  <material name="{mat}"><color rgba="{rgba}"/></material>')
     segments = visual_segments(chain)
     radius = segment_radius(chain)
+    coll: dict[str, list] = {}
+    for k, item in enumerate(collision or []):
+        link, kind, T, dims = item[:4]
+        if link not in URDF_FRAME_NAMES[:7]:
+            raise ValueError(f"collision[{k}]: unknown link {link!r} (links: {', '.join(URDF_FRAME_NAMES[:7])})")
+        coll.setdefault(link, []).append((kind, T, tuple(float(x) for x in dims), item[4] if len(item) > 4 else None))
 
     def origin(T):
         rpy = matrix_to_rpy(T[:3, :3])
@@ -241,6 +290,7 @@ def urdf(robot, *, name: str | None = None) -> str:
 
     lines.append('  <link name="base_link">')
     lines += visuals("base_link", False)
+    lines += _collision_elements("base_link", coll.get("base_link", []), origin)
     lines.append("  </link>")
     vel = getattr(robot, "max_vel", np.full(6, 1.0))
     urdf_lo, urdf_hi = urdf_limits(chain)
@@ -253,6 +303,7 @@ def urdf(robot, *, name: str | None = None) -> str:
                          f'<mass value="{mass:.9g}"/><inertia ixx="{Ij[0, 0]:.9g}" ixy="{Ij[0, 1]:.9g}" '
                          f'ixz="{Ij[0, 2]:.9g}" iyy="{Ij[1, 1]:.9g}" iyz="{Ij[1, 2]:.9g}" izz="{Ij[2, 2]:.9g}"/></inertial>')
         lines += visuals(link, True)
+        lines += _collision_elements(link, coll.get(link, []), origin)
         lines.append("  </link>")
         parent = "base_link" if i == 0 else f"link{i}"
         sign = float(chain.joint_map[i, i]) if chain.is_diagonal_map else 1.0

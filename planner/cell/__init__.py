@@ -48,6 +48,9 @@ from .shapes import Shape, make_shape, segment_shape
 
 #: the tool's cylinder radius when the job gives none (mm)
 DEFAULT_TOOL_RADIUS_MM = 10.0
+#: coal's GJK tolerance for the exact distances (m): its default, 1e-6, leaves errors of up to
+#: ~2e-6 m between curved shapes (a capsule and a cylinder; tests/cell/test_urdf_collision.py)
+GJK_TOLERANCE_M = 1e-9
 #: the link names, in URDF frame order (index = frame)
 LINKS = ("base_link", "link1", "link2", "link3", "link4", "link5", "link6")
 
@@ -180,6 +183,7 @@ class Cell:
         link frames (N, R, 4, 4))."""
         import coal
         req = coal.DistanceRequest()
+        req.gjk_tolerance = GJK_TOLERANCE_M
         res = coal.DistanceResult()
         out = np.empty(len(rows))
         shapes = self.shapes
@@ -285,6 +289,15 @@ def arm_shapes(robot, tool_radius_mm: float | None = None, tool_mesh: str | None
     return shapes, allowed, notes
 
 
+def urdf_collision(robot, tool_radius_mm: float | None = None, tool_mesh: str | None = None,
+                   tool_mesh_scale_mm: float = 1.0) -> list[tuple]:
+    """The arm's collision shapes (:func:`arm_shapes`, the tool on ``link6``) as the plain tuples
+    ``(link, kind, T_link_shape, dims, mesh)`` that :func:`kinematics.pinocchio_model.urdf` writes as
+    ``<collision>`` elements: the URDF then carries exactly the shapes the cell checks."""
+    shapes, _, _ = arm_shapes(robot, tool_radius_mm, tool_mesh, tool_mesh_scale_mm)
+    return [(LINKS[s.frame], s.kind, s.T, s.dims, None if s.mesh is None else str(s.mesh)) for s in shapes]
+
+
 def obstacle_shapes(job) -> list[Shape]:
     """The job's obstacles as shapes in the robot base frame (m)."""
     from pathlib import Path
@@ -357,5 +370,6 @@ def build_cell(job, robot) -> Cell | None:
     return cell
 
 
-__all__ = ["Cell", "ConfigCheck", "build_cell", "cell_active", "self_checked", "arm_shapes", "obstacle_shapes", "LINKS",
+__all__ = ["Cell", "ConfigCheck", "build_cell", "cell_active", "self_checked", "arm_shapes", "urdf_collision", "obstacle_shapes",
+           "LINKS",
            "DEFAULT_TOOL_RADIUS_MM"]

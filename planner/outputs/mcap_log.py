@@ -307,8 +307,19 @@ def mcap_plan_summary(robot, traj, *, report=None, extra: dict | None = None) ->
 # --- writer --------------------------------------------------------------------------------------
 
 
+def urdf_collision_of(robot, job: dict | str | None = None) -> list:
+    """The URDF's collision shapes (:func:`planner.cell.urdf_collision`): the arm's, and the tool
+    the job gives (``tool.radius_mm`` or ``tool.mesh``; else the default tool cylinder)."""
+    import json
+
+    from ..cell import urdf_collision
+    data = json.loads(job) if isinstance(job, str) else job
+    tool = (data.get("tool") if isinstance(data, dict) else None) or {}
+    return urdf_collision(robot, tool.get("radius_mm"), tool.get("mesh"), tool.get("mesh_scale") or 1.0)
+
+
 def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = None,
-               summary: dict | None = None, start_time_ns: int = 0, tcp_lines=None) -> None:
+               summary: dict | None = None, start_time_ns: int = 0, tcp_lines=None, collision: list | None = None) -> None:
     """Write ``traj`` (a :class:`planner.timing.Trajectory` of ``robot``) as an MCAP file at
     ``path``, atomically (a temporary file beside it, renamed on success, removed on error).
     Everything the log holds comes from the arguments; nothing is looked up.
@@ -330,6 +341,9 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
     tcp_lines : sequence of (p0, p1), optional
         The programmed linear moves, base-frame positions in m ((3,) each), drawn on
         ``/tcp_path`` beside the travelled TCP path.
+    collision : list, optional
+        The URDF's collision shapes (``kinematics.pinocchio_model.urdf``'s ``collision``);
+        default :func:`urdf_collision_of` ``(robot, job)``: the arm's and the job's tool.
     """
     from mcap.writer import CompressionType, Writer
 
@@ -360,7 +374,7 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
     log = ns.tolist()
 
     from kinematics.pinocchio_model import urdf
-    urdf_text = urdf(robot)
+    urdf_text = urdf(robot, collision=collision if collision is not None else urdf_collision_of(robot, job))
     once = {"/robot_description": {"data": urdf_text},
             "/tcp_path": tcp_path_update(start, lines, tcp_rows[:, :3])}
     if T_targets is not None:

@@ -53,9 +53,12 @@ def mount_web(app, robot_for, api: str = "/v1") -> None:
                    tool_rpy_deg: str | None = Query(None, description="... with 'r,p,y' (deg) ..."),
                    tool_quat_wxyz: str | None = Query(None, description="... or 'w,x,y,z'")):
         from kinematics.pinocchio_model import urdf
+
+        from ..cell import urdf_collision
         parts = {"xyz_mm": tool_xyz_mm, "rpy_deg": tool_rpy_deg, "quat_wxyz": tool_quat_wxyz}
         tool = {k: _numbers(f"tool_{k}", v) for k, v in parts.items() if v is not None} or None
-        return Response(urdf(robot_for(name, tool_mm, tool)), media_type="application/xml")
+        robot = robot_for(name, tool_mm, tool)      # collision: the arm's shapes and the default tool cylinder
+        return Response(urdf(robot, collision=urdf_collision(robot)), media_type="application/xml")
 
     @app.get(f"{api}/profiles")
     def profiles():

@@ -195,7 +195,11 @@ def test_robot_description_is_the_urdf(paper, log):
     rep, _ = paper
     (m,) = log["messages"]["/robot_description"]
     assert log["schemas"]["/robot_description"]["name"] == "std_msgs/String" and set(m) == {"data"}
-    assert m["data"] == urdf(rep.robot) == log["attachments"]["robot.urdf"]["data"].decode()
+    from planner.cell import urdf_collision
+    tool = rep.job.tool          # the URDF carries the arm's collision shapes and the job's tool
+    want = urdf(rep.robot, collision=urdf_collision(rep.robot, tool.radius_mm, tool.mesh, tool.mesh_scale))
+    assert m["data"] == want == log["attachments"]["robot.urdf"]["data"].decode()
+    assert m["data"].count("<collision ") > 0
     model = pinocchio.buildModelFromXML(m["data"])
     links = {f.name for f in model.frames if f.type == pinocchio.FrameType.BODY}
     assert set(FRAME_NAMES) <= links | {"tcp"} and model.existFrame("tcp")
@@ -412,7 +416,9 @@ def test_bad_start_times_and_lines_are_refused(paper, tmp_path):
 #: (the plan and the writer are deterministic); it moves with any change of the plan, of the
 #: writer, or of the zstd compressor (the ``zstandard`` package): confirm such a change is meant
 #: (compare the two files decoded, e.g. with read_mcap) before updating it.
-PAPER_LOG_SHA256 = "55f7b7abaa1a5431e799d4be2a164aafb947c1fdf59f0586a3215f0f57da12d4"
+#: Issue 16: the URDF carries the collision shapes (decoded: only /robot_description and the
+#: robot.urdf attachment differ from the log without them).
+PAPER_LOG_SHA256 = "c035d3ef7f471c5bc8c101932db010ff35cc8d6ef472b9ee3bdb1b94dd76093c"
 
 
 def test_the_paper_jobs_log_is_byte_for_byte_the_recorded_one(tmp_path):

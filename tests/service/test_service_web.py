@@ -36,7 +36,9 @@ def test_urdf_endpoint_matches_the_kinematics(client):
     from kinematics.pinocchio_model import urdf
     r = client.get("/v1/robots/lai6r/urdf", params={"tool_mm": 10})
     assert r.status_code == 200 and r.headers["content-type"].startswith("application/xml")
-    assert r.text == urdf(robots.load("lai6r", tool_length_mm=10))
+    from planner.cell import urdf_collision
+    r10 = robots.load("lai6r", tool_length_mm=10)
+    assert r.text == urdf(r10, collision=urdf_collision(r10))     # the arm's shapes and the default tool
     tcp = ET.fromstring(r.text).find("joint[@name='tcp_joint']/origin").get("xyz")
     assert float(tcp.split()[2]) == pytest.approx(0.01)      # link6 is at the flange (b6): the 10 mm tool
     assert client.get("/v1/robots/nope/urdf").status_code == 404
@@ -182,7 +184,8 @@ def test_ik_fk_and_urdf_take_a_tool_transform(client):
                                      "noa": fk["noa"]["n"] + fk["noa"]["o"] + fk["noa"]["a"]}).json()
     assert any(np.allclose(s["joints_deg"], [10, -80, 90, 20, 30, 40], atol=1e-6) for s in ik["solutions"])
     u = client.get(f"/v1/robots/{r.name}/urdf", params={"tool_xyz_mm": "0,30,120", "tool_rpy_deg": "0,20,0"})
-    assert u.status_code == 200 and u.text == urdf(r)
+    from planner.cell import urdf_collision
+    assert u.status_code == 200 and u.text == urdf(r, collision=urdf_collision(r))
     bad = client.post("/v1/ik", json={"robot": r.name, "tool": {"length_mm": 5, "rpy_deg": [0, 0, 0]}, "xyz_mm": [1, 2, 3],
                                       "rpy_deg": [0, 0, 0]})
     assert bad.status_code == 422 and bad.json()["detail"].startswith("tool: give either length_mm or a transform")
