@@ -78,6 +78,7 @@ def test_every_pair_distance_equals_coal_placed_by_pinocchio(name):
     exact = distances(cell, q, refine_below=np.inf).d
     bound = distances(cell, q).d
     req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.gjk_tolerance = 1e-10           # coal's default (1e-6) leaves ~2e-6 m between curved shapes
     shapes = cell.shapes + cell.obstacles
     for n in range(len(q)):
         F = _pinocchio_link_frames(robot, q[n])
