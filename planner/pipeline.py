@@ -89,7 +89,7 @@ def _run_selection(job: Job, profile: str | Profile | None = None) -> SelectionR
         return movl.edge_matrix(robot, seg, prev.q, prev.branch, rung.q, rung.branch, prof.joint_weights,
                                 prof.motion, rep)
 
-    if cell is not None:
+    if cell is not None and cell_report is not None and node_dist is not None:
         from .selection.collision import select_in_cell
         sel = select_in_cell(job, robot, cell, cands, prof, q_start, fj, segments, extra if segments else None,
                              node_dist, cell_report)

@@ -539,9 +539,9 @@ def _collision(c: _Ctx, tbl, path: Path) -> CollisionSpec:
             raise c.err(f"{w}.file", f"mesh file {str(f)!r} does not exist")
         scale = c.num(m, w, "scale", positive=True) if "scale" in m else 1.0
         meshes[link] = (f, scale)
-    r = np.array(radii) / 1000.0
-    r.setflags(write=False)
-    return CollisionSpec(radius_m=r, allowed=frozenset(allowed), meshes=MappingProxyType(meshes), source=tbl["source"])
+    radius_m = np.array(radii) / 1000.0
+    radius_m.setflags(write=False)
+    return CollisionSpec(radius_m=radius_m, allowed=frozenset(allowed), meshes=MappingProxyType(meshes), source=tbl["source"])
 
 
 __all__ = ["load", "names", "resolve", "RobotSpec", "RobotFileError", "LinkInertia", "CartesianLimits", "Datasheet",

@@ -100,8 +100,9 @@ class Cell:
         obs_T = [s.T for s in obstacles]
         self.obs_p0 = np.array([s.p0 for s in obstacles]).reshape(-1, 3)
         self.obs_p1 = np.array([s.p1 for s in obstacles]).reshape(-1, 3)
-        self.obs_lo, self.obs_hi = (np.array(x).reshape(-1, 3) for x in zip(*[_aabb(s) for s in obstacles])) \
-            if obstacles else (np.zeros((0, 3)), np.zeros((0, 3)))
+        boxes = [_aabb(s) for s in obstacles]
+        self.obs_lo = np.array([lo for lo, _ in boxes]).reshape(-1, 3)
+        self.obs_hi = np.array([hi for _, hi in boxes]).reshape(-1, 3)
         self.radius = np.array([s.radius for s in shapes + obstacles], dtype=float)
         self.names = [s.name for s in shapes + obstacles]
         self._geoms = [s.geometry() for s in shapes + obstacles]
@@ -232,6 +233,7 @@ def _aabb(s: Shape) -> tuple[np.ndarray, np.ndarray]:
         ext = np.abs(z) * (h + (r if s.kind == "capsule" else 0.0)) + r * np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
         return t - ext, t + ext
     from .shapes import load_mesh
+    assert s.mesh is not None               # the only other kind
     _, v = load_mesh(s.mesh, s.dims[0])
     w = v @ R.T + t
     return w.min(axis=0), w.max(axis=0)

@@ -81,6 +81,7 @@ class Shape:
             return coal.Capsule(*self.dims)
         if self.kind == "sphere":
             return coal.Sphere(self.dims[0])
+        assert self.mesh is not None        # a mesh shape has its file
         return load_mesh(self.mesh, self.dims[0])[0]
 
 
@@ -99,7 +100,7 @@ def load_mesh(path: Path, scale: float):
         why = text.split("message:", 1)[1] if "message:" in text else text
         why = "; ".join(line.strip() for line in why.strip().splitlines()[:2] if line.strip())
         raise ValueError(f"cannot read mesh file {str(p)!r} ({why})") from None
-    verts = np.array([model.getVertex(k) for k in range(model.num_vertices)], dtype=float).reshape(-1, 3)
+    verts = np.array(model.vertices(), dtype=float).reshape(-1, 3)
     if model.num_tris == 0 or len(verts) == 0:
         raise ValueError(f"mesh file {str(p)!r} has no triangles")
     return model, verts
@@ -132,6 +133,8 @@ def make_shape(name: str, kind: str, frame: int, T: np.ndarray, dims: tuple, mes
         e[k] = d[k] / 2.0
         p0, p1 = _pose(T, -e, e)
     elif kind == "mesh":
+        if mesh is None:
+            raise ValueError(f"{name}: a mesh shape needs its file")
         _, v = load_mesh(mesh, dims[0])
         lo, hi = v.min(axis=0), v.max(axis=0)
         c = (lo + hi) / 2.0
