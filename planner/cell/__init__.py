@@ -100,6 +100,10 @@ class Cell:
         obs_T = [s.T for s in obstacles]
         self.obs_p0 = np.array([s.p0 for s in obstacles]).reshape(-1, 3)
         self.obs_p1 = np.array([s.p1 for s in obstacles]).reshape(-1, 3)
+        # each obstacle's bounding sphere (about its capsule's middle) for the first level of the broad phase
+        self.obs_centre = 0.5 * (self.obs_p0 + self.obs_p1)
+        self.obs_sphere = 0.5 * np.linalg.norm(self.obs_p1 - self.obs_p0, axis=1) + np.array(
+            [s.radius for s in obstacles], dtype=float)
         boxes = [_aabb(s) for s in obstacles]
         self.obs_lo = np.array([lo for lo, _ in boxes]).reshape(-1, 3)
         self.obs_hi = np.array([hi for _, hi in boxes]).reshape(-1, 3)

@@ -1,11 +1,13 @@
 """Distances between the arm and the cell, at configurations and along motions, with a guarantee.
 
 **At a configuration** (:func:`distances`): for every checked pair of shapes, a lower bound of
-their distance from the bounding capsules and boxes in numpy (the broad phase, over all
-configurations at once: the segment-to-segment distance of the two bounding capsules minus
-their radii, and the distance between the two axis-aligned boxes around them; the larger of
-the two), made exact with coal (``coal.distance``, GJK) for the pairs whose bound is below the
-refinement threshold. Capsule and sphere pairs are exact already (the capsules *are* the shapes).
+their distance in numpy over all configurations at once, in three levels, each only for the
+pairs the one before left below the refinement threshold: (1) every pair: the distance of the
+two shapes' bounding spheres, and for an obstacle the gap between the axis-aligned boxes around
+the two (the larger; a wall 3 m long has a useless sphere and a tight box); (2) the
+segment-to-segment distance of the two bounding capsules minus their radii (exact for two
+capsules or spheres: the capsules *are* the shapes); (3) coal's exact distance
+(``coal.distance``, GJK at 1e-9 m).
 So every value below the threshold is the true distance, and every value above it a true lower
 bound: a configuration is in collision exactly when some pair is closer than the clearance.
 
@@ -76,39 +78,59 @@ def segment_distances(p1, q1, p2, q2) -> np.ndarray:
 @dataclass
 class Distances:
     """Pair distances at N configurations: ``d`` (N, P) m (exact below ``refined_below``, a
-    lower bound above it) and the link frames used (N, 7, 4, 4: ``base_link``..``link6``)."""
+    lower bound above it; a number or (N, P)) and the link frames used (N, 7, 4, 4:
+    ``base_link``..``link6``)."""
 
     d: np.ndarray
     frames: np.ndarray
-    refined_below: float
+    refined_below: float | np.ndarray
 
 
-def distances(cell, q: np.ndarray, refine_below: float | None = None) -> Distances:
+def distances(cell, q: np.ndarray, refine_below=None) -> Distances:
     """Every checked pair's distance at controller joints ``q`` (N, 6) (see the module docstring);
-    exact where below ``refine_below`` (default: the clearance plus :data:`REFINE_BAND_M`)."""
+    exact where below ``refine_below`` (a number, or an (N, P) array: per configuration and pair;
+    default: the clearance plus :data:`REFINE_BAND_M`)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     N = len(q)
-    thr = cell.clearance + REFINE_BAND_M if refine_below is None else float(refine_below)
+    thr = cell.clearance + REFINE_BAND_M if refine_below is None else refine_below
     F = cell.link_frames(q)                                # (N, 7, 4, 4)
     Fs = F[:, cell.frame_of]                               # (N, R, 4, 4)
     R_, t_ = Fs[..., :3, :3], Fs[..., :3, 3]
     a = np.einsum("nrij,rj->nri", R_, cell.p0) + t_
     b = np.einsum("nrij,rj->nri", R_, cell.p1) + t_
-    O = len(cell.obstacles)
-    A = np.concatenate([a, np.broadcast_to(cell.obs_p0, (N, O, 3))], axis=1)
-    B = np.concatenate([b, np.broadcast_to(cell.obs_p1, (N, O, 3))], axis=1)
     pa, pb = cell.pairs[:, 0], cell.pairs[:, 1]
-    d = segment_distances(A[:, pa], B[:, pa], A[:, pb], B[:, pb]) - cell.radius[pa] - cell.radius[pb]
+    R = cell.R
     env = cell.env_pairs                                   # pairs whose second shape is an obstacle
+    # level 1, every pair: the bounding spheres of the two capsules, and for an obstacle the gap
+    # between the axis-aligned boxes (the larger: both are lower bounds)
+    rad = cell.radius
+    ca = 0.5 * (a + b)
+    ra = 0.5 * np.linalg.norm(b - a, axis=-1) + rad[None, :R]           # (N, R)
+    cen = np.concatenate([ca, np.broadcast_to(cell.obs_centre, (N, len(cell.obstacles), 3))], axis=1)
+    rr = np.concatenate([ra, np.broadcast_to(cell.obs_sphere, (N, len(cell.obstacles)))], axis=1)
+    diff = cen[:, pa] - cen[:, pb]
+    d = np.sqrt((diff * diff).sum(-1)) - rr[:, pa] - rr[:, pb]
     if env.any():
-        ra = cell.radius[pa[env]]
-        lo = np.minimum(A[:, pa[env]], B[:, pa[env]]) - ra[:, None]
-        hi = np.maximum(A[:, pa[env]], B[:, pa[env]]) + ra[:, None]
-        olo, ohi = cell.obs_lo[pb[env] - cell.R], cell.obs_hi[pb[env] - cell.R]
-        gap = np.maximum(np.maximum(olo - hi, lo - ohi), 0.0)
+        ea = pa[env]
+        lo = np.minimum(a[:, ea], b[:, ea]) - rad[ea][:, None]
+        hi = np.maximum(a[:, ea], b[:, ea]) + rad[ea][:, None]
+        io = pb[env] - R
+        gap = np.maximum(np.maximum(cell.obs_lo[io] - hi, lo - cell.obs_hi[io]), 0.0)
         g = np.sqrt((gap * gap).sum(-1))
-        de = d[:, env]
-        d[:, env] = np.where(g > de, g, de)     # boxes that meet say nothing: an overlap's depth stays
+        d[:, env] = np.maximum(d[:, env], g)
+    # level 2, the pairs whose bound is below the threshold: the bounding capsules' distance
+    # (the shapes' own for capsules and spheres); an overlap's depth is kept, not the boxes' 0
+    near = d < thr
+    rows, cols = np.nonzero(near)
+    if rows.size:
+        i, k = pa[cols], pb[cols]
+        A = np.concatenate([a, np.broadcast_to(cell.obs_p0, (N, len(cell.obstacles), 3))], axis=1)
+        B = np.concatenate([b, np.broadcast_to(cell.obs_p1, (N, len(cell.obstacles), 3))], axis=1)
+        seg = segment_distances(A[rows, i], B[rows, i], A[rows, k], B[rows, k]) - rad[i] - rad[k]
+        lvl1 = d[rows, cols]
+        keep_box = env[cols] & (lvl1 > 0) & (lvl1 > seg)   # the boxes' gap is the better bound
+        d[rows, cols] = np.where(keep_box, lvl1, seg)
+    # level 3: coal's exact distance where the bound is still below the threshold
     rows, cols = np.nonzero((d < thr) & ~cell.exact_pairs)
     if rows.size:
         d[rows, cols] = cell.exact_distances(Fs, rows, cols)
@@ -169,7 +191,11 @@ def check_motions(cell, qa: np.ndarray, qb: np.ndarray, max_steps: int = MAX_CA_
     steps = 0
     while active.size and steps < max_steps:
         steps += 1
-        D = distances(cell, qa[active] + s[active, None] * dq[active]).d
+        # coal refines only the pairs whose bound would stop the step short of the move's end
+        # (within the band): the others cannot shorten it
+        ma = m[active]
+        need = c + CA_TOL_M + np.minimum(ma * (1.0 - s[active, None]), REFINE_BAND_M)
+        D = distances(cell, qa[active] + s[active, None] * dq[active], need).d
         min_bound[active] = np.minimum(min_bound[active], D.min(axis=1) if D.shape[1] else np.inf)
         close = D < c + CA_TOL_M
         hit = close.any(axis=1)
@@ -178,7 +204,7 @@ def check_motions(cell, qa: np.ndarray, qb: np.ndarray, max_steps: int = MAX_CA_
             k = np.argmin(D[hit], axis=1)
             s_hit[h], pair[h], dist[h] = s[h], k, D[hit, k]
         with np.errstate(divide="ignore"):
-            step = np.where(m[active] > 0, (D - c) / m[active], np.inf).min(axis=1) if D.shape[1] else np.full(len(active), np.inf)
+            step = np.where(ma > 0, (D - c) / ma, np.inf).min(axis=1) if D.shape[1] else np.full(len(active), np.inf)
         s_new = s[active] + step
         done = ~hit & (s_new >= 1.0)
         ok[active[done]] = True
@@ -190,9 +216,79 @@ def check_motions(cell, qa: np.ndarray, qb: np.ndarray, max_steps: int = MAX_CA_
     return MotionCheck(ok=ok, s=np.where(ok, np.nan, s_hit), pair=pair, dist=dist, min_bound=min_bound, steps=steps)
 
 
+#: the longest span of samples :func:`check_path` tries to prove at once (halved where it cannot)
+PATH_SPAN = 64
+
+
 def check_path(cell, Q: np.ndarray, max_steps: int = MAX_CA_STEPS) -> MotionCheck:
-    """The polyline through the joint samples ``Q`` (n, 6), piece by piece (n - 1 moves)."""
+    """The polyline through the joint samples ``Q`` (n, 6), piece by piece (n - 1 moves; the
+    result is per piece).
+
+    Spans of many samples are proven at once: along the polyline, no point of a pair moves
+    relative to the other farther than the sum ``M`` of its pieces' bounds
+    (:func:`motion_bounds`), so a span whose end samples are ``D_l`` and ``D_r`` apart is clear
+    when ``(D_l - c) + (D_r - c) >= M`` for every pair (each end covers the part of the span
+    within its margin). Spans of :data:`PATH_SPAN` samples are tried first, and those that do not
+    pass are halved (one batched distance call per level); a single piece that does not pass goes
+    to :func:`check_motions`. A sample within the clearance (+ the tolerance) is a hit there."""
     Q = np.asarray(Q, dtype=float)
-    if len(Q) < 2:
+    n = len(Q)
+    if n < 2:
         return check_motions(cell, Q, Q, max_steps)
-    return check_motions(cell, Q[:-1], Q[1:], max_steps)
+    c = cell.clearance
+    P = len(cell.pairs)
+    E = n - 1
+    ok = np.zeros(E, dtype=bool)
+    s_hit, pair, dist = np.full(E, np.nan), np.full(E, -1), np.full(E, np.nan)
+    min_bound = np.full(E, np.inf)
+    if P == 0:
+        return MotionCheck(ok=np.ones(E, dtype=bool), s=s_hit, pair=pair, dist=dist, min_bound=min_bound, steps=0)
+    M = np.vstack([np.zeros((1, P)), np.cumsum(motion_bounds(cell, Q[:-1], Q[1:]), axis=0)])     # (n, P)
+    D = np.full((n, P), np.nan)
+    spans = [(lo, min(lo + PATH_SPAN, E)) for lo in range(0, E, PATH_SPAN)]
+    steps = 0
+    while spans:
+        steps += 1
+        ends = np.array(sorted({k for lo, hi in spans for k in (lo, hi)}))
+        todo = ends[np.isnan(D[ends, 0])]
+        if todo.size:
+            # coal refines the pairs whose bound would not cover the widest span they end
+            width = np.zeros(n)
+            for lo, hi in spans:
+                width[lo] = max(width[lo], hi - lo)
+                width[hi] = max(width[hi], hi - lo)
+            span_m = np.array([M[min(k + int(width[k]), E)] - M[max(k - int(width[k]), 0)] for k in todo])
+            D[todo] = distances(cell, Q[todo], c + CA_TOL_M + np.minimum(span_m, REFINE_BAND_M)).d
+        nxt = []
+        single = []
+        for lo, hi in spans:
+            dl, dr = D[lo], D[hi]
+            for k, dk in ((lo, dl), (hi, dr)):
+                if (dk < c + CA_TOL_M).any():           # a sample too close: both pieces it joins are hit
+                    p = int(np.argmin(dk))
+                    for e, at in ((k - 1, 1.0), (k, 0.0)):
+                        if 0 <= e < E and np.isnan(s_hit[e]):
+                            s_hit[e], pair[e], dist[e] = at, p, float(dk[p])
+            decided = ~np.isnan(s_hit[lo:hi])
+            if decided.all():
+                continue
+            if decided.any():                           # the span holds a hit: the rest is proven apart
+                mid = (lo + hi) // 2
+                nxt += [(lo, mid), (mid, hi)]
+                continue
+            margin = (dl - c) + (dr - c) - (M[hi] - M[lo])
+            if (margin >= 0).all():
+                ok[lo:hi] = True
+                min_bound[lo:hi] = float(((dl + dr - (M[hi] - M[lo])) / 2).min())
+            elif hi - lo == 1:
+                single.append(lo)
+            else:
+                mid = (lo + hi) // 2
+                nxt += [(lo, mid), (mid, hi)]
+        if single:
+            idx = np.array(single)
+            res = check_motions(cell, Q[idx], Q[idx + 1], max_steps)
+            ok[idx], s_hit[idx], pair[idx], dist[idx], min_bound[idx] = res.ok, res.s, res.pair, res.dist, res.min_bound
+            steps += res.steps
+        spans = nxt
+    return MotionCheck(ok=ok, s=np.where(ok, np.nan, s_hit), pair=pair, dist=dist, min_bound=min_bound, steps=steps)

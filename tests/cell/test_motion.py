@@ -94,3 +94,33 @@ def test_the_clearance_is_kept_along_the_move(clearance_mm):
         assert 0.0 < res.min_bound[0] <= 0.020 + 1e-9
     else:
         assert cell.pair_names(int(res.pair[0])) == ("tool", "ball") and res.dist[0] < 0.030 + 5e-4
+
+
+def test_a_path_is_proven_where_dense_samples_are_clear():
+    """check_path's verdict per piece on random polylines in a cluttered cell: every piece it
+    proves is clear at 200 samples (exact distances), every piece it refuses comes within the
+    clearance plus the tolerance at one of them or at its ends; and the pieces of one polyline
+    are decided the same as by check_motions piece by piece, except within the tolerance band."""
+    obstacles = [
+        {"name": "pillar", "shape": "box", "size_mm": [100, 100, 800], "xyz_mm": [400, 300, 400]},
+        {"name": "ball", "shape": "sphere", "radius_mm": 80, "xyz_mm": [300, -300, 800]},
+        {"name": "wall", "shape": "box", "size_mm": [3000, 20, 2000], "xyz_mm": [0, 700, 1000]},
+    ]
+    cell = _cell(obstacles, clearance_mm=10.0, self_collision=True)
+    robot = cell.robot
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q0 = rng.uniform(robot.lower * 0.5, robot.upper * 0.5)
+        Q = q0 + np.cumsum(rng.normal(0, 0.02, (300, 6)), axis=0)
+        res = check_path(cell, Q)
+        one = check_motions(cell, Q[:-1], Q[1:])
+        s = np.linspace(0, 1, 200)
+        for e in range(len(Q) - 1):
+            d = distances(cell, Q[e] + s[:, None] * (Q[e + 1] - Q[e])).d.min(axis=1)
+            if res.ok[e]:
+                assert d.min() >= cell.clearance - 1e-12, e
+            else:
+                assert d.min() < cell.clearance + 5e-4 + 1e-3, e
+            if res.ok[e] != one.ok[e]:
+                assert d.min() < cell.clearance + 5e-4 + 1e-3, e
+        assert 0 < res.ok.sum() < len(Q) - 1 or res.ok.all()
