@@ -181,13 +181,14 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
         if csv:
             (tmp / "trajectory.csv").write_text(export.trajectory_csv(p.selection.robot, p.trajectory))
         if mcap:
-            from .mcap_log import mcap_plan_summary, write_mcap
+            from .mcap_log import cell_shapes, mcap_plan_summary, write_mcap
             s = plan_summary(p)
             summary = mcap_plan_summary(p.selection.robot, p.trajectory,
                                         extra={"cycle_time_s": s.cycle_time_s, "profile": s.profile})
             write_mcap(tmp / "trajectory.mcap", p.selection.robot, p.trajectory, job=p.selection.user_job.model_dump(mode="json"),
                        T_targets=p.selection.T_base_tcp, summary=summary,
-                       start_time_ns=p.created_ns, tcp_lines=programmed_lines(p.trajectory))
+                       start_time_ns=p.created_ns, tcp_lines=programmed_lines(p.trajectory),
+                       cell=None if p.selection.cell is None else cell_shapes(p.selection.cell))
         if png:
             from .plots import joints_png
             joints_png(p, tmp / "joints.png")

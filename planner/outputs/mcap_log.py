@@ -18,6 +18,10 @@ Channels (JSON message encoding, ``jsonschema`` schemas; schema texts are packag
                         travelled TCP path (a ``LINE_STRIP`` through every sample, green); once,
                         at the start time.
 ``/robot_description``  ``std_msgs/String`` (``{"data": <URDF>}``); once, at the start time.
+``/cell``               ``foxglove.SceneUpdate`` (a job with a cell only): one entity per obstacle,
+                        in ``base``, and one for the tool's collision shape, in ``link6`` (the
+                        ``/tf`` frame it moves with); once, at the start time
+                        (:func:`cell_update`).
 
 Times: log time = publish time = message ``timestamp`` = ``start_time_ns + round(t * 1e9)`` ns
 (strictly increasing per channel); the one-shot channels, the ``robot.urdf`` attachment
@@ -85,6 +89,7 @@ CHANNELS = {
     "/waypoints": "foxglove.PosesInFrame",
     "/tcp_path": "foxglove.SceneUpdate",
     "/robot_description": "std_msgs/String",
+    "/cell": "foxglove.SceneUpdate",
 }
 
 #: schema name -> its JSON schema file in ``planner/outputs/schemas/`` (package data).
@@ -123,6 +128,16 @@ TRAVELLED_WIDTH_PX = 2.0
 LINE_STRIP, LINE_LIST = 0, 2
 #: The ``/tcp_path`` entity's id.
 TCP_PATH_ID = "tcp_path"
+
+#: ``/cell`` drawing: the obstacles translucent (a palette, cycled, so neighbours differ), the
+#: tool opaque in a colour of its own (r, g, b, a in [0, 1]).
+OBSTACLE_RGBAS = ((0.96, 0.49, 0.0, 0.45), (0.55, 0.43, 0.39, 0.45), (0.0, 0.59, 0.53, 0.45),
+                  (0.85, 0.11, 0.38, 0.45), (0.4, 0.23, 0.72, 0.45), (0.5, 0.55, 0.6, 0.45))
+TOOL_RGBA = (0.98, 0.75, 0.18, 0.9)
+#: mesh file suffix -> the media type of a ``ModelPrimitive``; STL is embedded (``data``), any
+#: other format is referenced by a ``file://`` url (its textures and units stay the file's).
+MESH_MEDIA_TYPES = {".stl": "model/stl", ".obj": "model/obj", ".dae": "model/vnd.collada+xml",
+                    ".glb": "model/gltf-binary", ".gltf": "model/gltf+json"}
 
 # --- message layouts -----------------------------------------------------------------------------
 # A per-sample message is a JSON skeleton whose numbers are slots, rendered a block of samples at
@@ -283,6 +298,99 @@ def tcp_path_update(stamp_ns: int, lines: np.ndarray, tcp_xyz: np.ndarray) -> di
     return {"deletions": [], "entities": [entity]}
 
 
+def _rgba(rgba) -> dict:
+    r, g, b, a = rgba
+    return {"r": float(r), "g": float(g), "b": float(b), "a": float(a)}
+
+
+def _pose_of(T: np.ndarray) -> dict:
+    x, y, z, qx, qy, qz, qw = _pose_rows(np.asarray(T, dtype=float)).tolist()
+    return {"position": {"x": x, "y": y, "z": z}, "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}
+
+
+def _vec(x: float, y: float, z: float) -> dict:
+    return {"x": float(x), "y": float(y), "z": float(z)}
+
+
+def _shape_frame(frame: int) -> str:
+    """A shape's frame (-1: the robot base, 0..6: ``base_link``..``link6``) as a ``/tf`` frame id."""
+    if frame == -1:
+        return BASE_FRAME
+    if not 0 <= frame <= 6:
+        raise ValueError(f"write_mcap: a cell shape's frame must be -1 (base) or 0..6 (base_link..link6), got {frame}")
+    return FRAME_NAMES[frame]
+
+
+def shape_entity(stamp_ns: int, shape, rgba) -> dict:
+    """One ``foxglove.SceneEntity`` drawing ``shape`` (a :class:`planner.cell.shapes.Shape`: its
+    ``name``, ``kind``, ``frame``, pose ``T`` (m) and ``dims``) in its frame, in Foxglove's
+    conventions: a box a ``CubePrimitive`` (size = the full edges), a cylinder a
+    ``CylinderPrimitive`` (size = (2r, 2r, length), centred, along its z), a sphere a
+    ``SpherePrimitive`` (size = the diameter on each axis), a capsule its cylinder and two end
+    spheres, a mesh a ``ModelPrimitive`` (scale = the shape's, file units to m; STL embedded,
+    other formats by ``file://`` url). Its id is the shape's name."""
+    prims: dict[str, list] = {"cubes": [], "spheres": [], "cylinders": [], "models": []}
+    T = np.asarray(shape.T, dtype=float)
+    col = _rgba(rgba)
+    kind, dims = shape.kind, [float(x) for x in shape.dims]
+    if kind == "box":
+        prims["cubes"].append({"pose": _pose_of(T), "size": _vec(*dims), "color": col})
+    elif kind == "sphere":
+        d = 2.0 * dims[0]
+        prims["spheres"].append({"pose": _pose_of(T), "size": _vec(d, d, d), "color": col})
+    elif kind in ("cylinder", "capsule"):
+        r, length = dims
+        prims["cylinders"].append({"pose": _pose_of(T), "size": _vec(2 * r, 2 * r, length), "bottom_scale": 1.0,
+                                   "top_scale": 1.0, "color": col})
+        if kind == "capsule":
+            for end in (-0.5 * length, 0.5 * length):
+                Te = T.copy()
+                Te[:3, 3] = T[:3, 3] + T[:3, 2] * end
+                prims["spheres"].append({"pose": _pose_of(Te), "size": _vec(2 * r, 2 * r, 2 * r), "color": col})
+    elif kind == "mesh":
+        from pathlib import Path
+        path = Path(shape.mesh).resolve()
+        media = MESH_MEDIA_TYPES.get(path.suffix.lower(), "")
+        embed = media == "model/stl"
+        data = ""
+        if embed:
+            import base64
+            data = base64.b64encode(path.read_bytes()).decode("ascii")
+        s = dims[0]
+        prims["models"].append({"pose": _pose_of(T), "scale": _vec(s, s, s), "color": col, "override_color": True,
+                                "url": "" if embed else path.as_uri(), "media_type": media, "data": data})
+    else:
+        raise ValueError(f"write_mcap: cell shape {shape.name!r} has an unknown kind {kind!r}")
+    meta = [{"key": "kind", "value": kind},
+            {"key": "dims_m", "value": " ".join(f"{x:.9g}" for x in dims)}]
+    if kind == "mesh":
+        meta.append({"key": "file", "value": str(shape.mesh)})
+    return {"timestamp": _stamp_of(stamp_ns), "frame_id": _shape_frame(int(shape.frame)), "id": str(shape.name),
+            "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": True, "metadata": meta,
+            "arrows": [], "lines": [], "triangles": [], "texts": [], **prims}
+
+
+def cell_update(stamp_ns: int, shapes) -> dict:
+    """The ``/cell`` ``foxglove.SceneUpdate``: one entity per shape of ``shapes`` (obstacles in
+    the robot base frame, ``frame == -1``, translucent in :data:`OBSTACLE_RGBAS` cycled; arm
+    shapes, e.g. the tool, in their link's frame, :data:`TOOL_RGBA`), by :func:`shape_entity`."""
+    out, k = [], 0
+    for s in shapes:
+        if int(s.frame) == -1:
+            rgba = OBSTACLE_RGBAS[k % len(OBSTACLE_RGBAS)]
+            k += 1
+        else:
+            rgba = TOOL_RGBA
+        out.append(shape_entity(stamp_ns, s, rgba))
+    return {"deletions": [], "entities": out}
+
+
+def cell_shapes(cell) -> list:
+    """The shapes of a :class:`planner.cell.Cell` that the ``/cell`` topic draws: its obstacles,
+    then the tool's collision shape when it has one (the links are the URDF's to draw)."""
+    return list(cell.obstacles) + [s for s in cell.shapes if s.name == "tool"]
+
+
 def mcap_plan_summary(robot, traj, *, report=None, extra: dict | None = None) -> dict:
     """The ``plan`` metadata record of the MCAP log as the pipeline fills it: ``robot``'s name and
     joint names, ``traj``'s mode, sample period, cycle time, sample count, move durations, the
@@ -319,7 +427,8 @@ def urdf_collision_of(robot, job: dict | str | None = None) -> list:
 
 
 def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = None,
-               summary: dict | None = None, start_time_ns: int = 0, tcp_lines=None, collision: list | None = None) -> None:
+               summary: dict | None = None, start_time_ns: int = 0, tcp_lines=None, collision: list | None = None,
+               cell=None) -> None:
     """Write ``traj`` (a :class:`planner.timing.Trajectory` of ``robot``) as an MCAP file at
     ``path``, atomically (a temporary file beside it, renamed on success, removed on error).
     Everything the log holds comes from the arguments; nothing is looked up.
@@ -344,6 +453,10 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
     collision : list, optional
         The URDF's collision shapes (``kinematics.pinocchio_model.urdf``'s ``collision``);
         default :func:`urdf_collision_of` ``(robot, job)``: the arm's and the job's tool.
+    cell : sequence of planner.cell.shapes.Shape, optional
+        The cell's shapes to draw on ``/cell`` (:func:`cell_shapes` of a
+        :class:`planner.cell.Cell`: the obstacles in the base frame, the tool in ``link6``);
+        no ``/cell`` topic when None.
     """
     from mcap.writer import CompressionType, Writer
 
@@ -377,6 +490,8 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
     urdf_text = urdf(robot, collision=collision if collision is not None else urdf_collision_of(robot, job))
     once = {"/robot_description": {"data": urdf_text},
             "/tcp_path": tcp_path_update(start, lines, tcp_rows[:, :3])}
+    if cell is not None:
+        once["/cell"] = cell_update(start, cell)
     if T_targets is not None:
         poses = _pose_rows(T_targets).tolist()
         once["/waypoints"] = {"timestamp": _stamp_of(start), "frame_id": BASE_FRAME,
@@ -391,7 +506,7 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
             if topic in rows or topic in once:
                 sid = w.register_schema(name=name, encoding="jsonschema", data=schema_bytes(name))
                 ch[topic] = w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
-        for topic in ("/robot_description", "/waypoints", "/tcp_path"):     # at the start time
+        for topic in ("/robot_description", "/waypoints", "/tcp_path", "/cell"):     # at the start time
             if topic in once:
                 w.add_message(ch[topic], log_time=start, data=json.dumps(once[topic]).encode(),
                               publish_time=start, sequence=0)

@@ -86,7 +86,7 @@ def test_channels_schemas_and_times(paper, log):
     _, tr = paper
     M = len(tr.t)
     ns = START_NS + np.rint(tr.t * 1e9).astype(np.int64)
-    assert set(log["messages"]) == set(CHANNELS)
+    assert set(log["messages"]) == set(CHANNELS) - {"/cell"}      # no cell in the paper job (tests/outputs/test_mcap_cell.py)
     for topic, name in CHANNELS.items():
         sch = log["schemas"][topic]
         assert sch["name"] == name and sch["encoding"] == "jsonschema"
