@@ -88,6 +88,8 @@ def test_channels_schemas_and_times(paper, log):
     ns = START_NS + np.rint(tr.t * 1e9).astype(np.int64)
     assert set(log["messages"]) == set(CHANNELS) - {"/cell"}      # no cell in the paper job (tests/outputs/test_mcap_cell.py)
     for topic, name in CHANNELS.items():
+        if topic not in log["messages"]:
+            continue
         sch = log["schemas"][topic]
         assert sch["name"] == name and sch["encoding"] == "jsonschema"
         assert json.loads(sch["data"]) == load_schema(name) and load_schema(name)["title"] == name
