@@ -171,3 +171,96 @@ def robot_view(robot) -> dict:
             # urdf_joint_map @ q: q itself when the map is diagonal (axis +-z), else the D-H variables
             "joint_map": ch.joint_map.tolist(),
             "urdf_joint_map": (np.eye(6) if ch.is_diagonal_map else ch.joint_map).tolist()}
+
+
+# ------------------------------------------------------------------ the cell of a request (the page)
+
+
+def _cell_job(obstacles=None, work_frame: dict | None = None, tool: dict | None = None,
+              clearance_mm: float | None = None, self_collision: bool | None = None):
+    """A request's cell fields as the parts of a job that :mod:`planner.cell` reads (validated:
+    a JobError naming the field for a duplicate obstacle name or a mesh file that does not load)."""
+    from types import SimpleNamespace
+
+    from .errors import JobError
+    from .job import Job, Pose, Tool, _mesh_problems
+    obs = list(obstacles or [])
+    seen: dict[str, int] = {}
+    errs = []
+    for k, ob in enumerate(obs):
+        if ob.name in seen:
+            errs.append((f"obstacles[{k}].name", f"{ob.name!r} is also the name of obstacles[{seen[ob.name]}] "
+                                                 f"(names are unique: messages name the obstacle)"))
+        seen.setdefault(ob.name, k)
+    job = SimpleNamespace(obstacles=obs, self_collision=self_collision,
+                          clearance_mm=Job.model_fields["clearance_mm"].default if clearance_mm is None else clearance_mm,
+                          work_frame=_validated(Pose, work_frame or {}, "work_frame"),
+                          tool=_validated(Tool, tool or {}, "tool"))
+    errs += _mesh_problems(job)         # type: ignore[arg-type]   # a job's fields, not a whole job
+    if errs:
+        raise JobError(errs)
+    return job
+
+
+def request_cell(robot, **fields):
+    """The :class:`planner.cell.Cell` of a request's cell fields, read as a job's
+    (``obstacles``: :class:`planner.job.Obstacle` models, ``work_frame``, the ``tool`` table with
+    its ``radius_mm`` / ``mesh``, ``clearance_mm`` (default the job's), ``self_collision``) on
+    ``robot`` (loaded with that tool), or None when they name no cell
+    (:func:`planner.cell.cell_active`). A JobError naming the field otherwise (a duplicate
+    obstacle name, a mesh file that does not load, an obstacle within the clearance of the base)."""
+    from .cell import build_cell
+    return build_cell(_cell_job(**fields), robot)
+
+
+def collision_marks(cell, joints_deg) -> list[dict | None]:
+    """Per configuration of ``joints_deg`` (N, 6) (controller joints, degrees): None when every
+    pair of ``cell`` keeps the clearance, else ``{"hits": [a, b], "distance_mm": d}``: the closest
+    pair (names as in plan.json's ``cell``) and its exact distance (0 when they overlap), by :meth:`planner.cell.Cell.check_configs`."""
+    q = np.radians(np.asarray(joints_deg, dtype=float).reshape(-1, 6))
+    if not len(q):
+        return []
+    chk = cell.check_configs(q)
+    return [None if ok else {"hits": list(cell.pair_names(int(p))), "distance_mm": float(d) * 1000.0}
+            for ok, d, p in zip(chk.ok.tolist(), chk.min_dist.tolist(), chk.pair.tolist())]
+
+
+def mark_collisions(answer: dict, cell) -> dict:
+    """:func:`ik_view`'s ``answer`` with, in a request with a cell, ``collision`` on every
+    solution and branch (:func:`collision_marks`) and the cell's ``clearance_mm``; unchanged
+    without one (``cell`` None)."""
+    if cell is None:
+        return answer
+    rows = answer["solutions"] + answer.get("branches", [])
+    for row, mark in zip(rows, collision_marks(cell, [r["joints_deg"] for r in rows])):
+        row["collision"] = mark
+    answer["clearance_mm"] = cell.clearance * 1000.0
+    return answer
+
+
+def _shape_view(s) -> dict:
+    from .cell import LINKS
+    out = {"name": s.name, "kind": s.kind, "frame": "base" if s.frame == -1 else LINKS[s.frame],
+           "T": np.asarray(s.T, dtype=float).tolist(), "dims_m": [float(x) for x in s.dims]}
+    if s.kind == "mesh":            # the page draws a mesh as its bounding box in the shape's frame
+        from .cell.shapes import load_mesh
+        _, v = load_mesh(s.mesh, s.dims[0])
+        out["box_m"] = {"min": v.min(axis=0).tolist(), "max": v.max(axis=0).tolist()}
+    return out
+
+
+def cell_view(robot, **fields) -> dict:
+    """What the page draws of a request's cell fields (as :func:`request_cell` reads them): the
+    obstacles (in ``base``) and the tool's collision shape (in ``link6``, the URDF link it moves
+    with; drawn whether or not the job has a cell), each ``{name, kind, frame, T (4x4, m, the
+    pose in its frame), dims_m}`` in :mod:`planner.cell.shapes`' conventions (box: full edges;
+    cylinder: radius, length along z, centred; sphere: radius; mesh: scale to m, with ``box_m``
+    its bounding box (min, max) in its frame), the clearance (mm) and whether the plan checks
+    them (``active``: :func:`planner.cell.cell_active`)."""
+    from .cell import arm_shapes, cell_active, obstacle_shapes
+    job = _cell_job(**fields)
+    t = job.tool
+    tool = [s for s in arm_shapes(robot, t.radius_mm, t.mesh, t.mesh_scale)[0] if s.name == "tool"]
+    return {"active": cell_active(job), "clearance_mm": float(job.clearance_mm),
+            "obstacles": [_shape_view(s) for s in obstacle_shapes(job)],
+            "tool": _shape_view(tool[0]) if tool else None}

@@ -21,7 +21,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..job import MAX_PROFILES, Flag, Name, Number
+from ..job import MAX_OBSTACLES, MAX_PROFILES, Flag, Name, Number, Obstacle
 
 from ..registry import DEFAULT_DIALECT, DEFAULT_MODE, DEFAULT_PROGRAM_TIMING, MODES, PROGRAM_TIMINGS
 
@@ -46,8 +46,34 @@ class FkRequest(_Req):
     joints_deg: list[Number] = Field(min_length=6, max_length=6)
 
 
-class IkRequest(_Req):
-    """Every IK solution of one TCP pose: ``xyz_mm`` (mm) and one orientation, finite numbers."""
+class _CellFields(_Req):
+    """A job's cell (planner/cell), with the job's keys: the obstacles, the clearance, the
+    self-collision flag; the tool's collision shape is the ``tool`` table's ``radius_mm`` or
+    ``mesh`` (a tool given as ``tool_mm`` has the default radius)."""
+
+    obstacles: list[Obstacle] | None = Field(None, max_length=MAX_OBSTACLES, description="the job's [[obstacles]]")
+    clearance_mm: Number | None = Field(None, ge=0.0, description="the job's clearance_mm (default 10 mm)")
+    self_collision: Flag | None = Field(None, description="the job's self_collision (default: when there are obstacles)")
+
+    def cell_fields(self) -> dict:
+        """The keyword arguments of :func:`planner.views.request_cell` / :func:`~planner.views.cell_view`."""
+        return {"obstacles": self.obstacles, "work_frame": self.work_frame, "tool": self.tool,  # type: ignore[attr-defined]
+                "clearance_mm": self.clearance_mm, "self_collision": self.self_collision}
+
+
+class CellRequest(_CellFields):
+    """The cell of a job as the page draws it: the obstacles in the base frame and the tool's shape."""
+
+    robot: Name
+    tool_mm: Number | None = None
+    tool: dict | None = _TOOL
+    work_frame: dict | None = Field(None, description="pose of the work frame in the base frame ({xyz_mm, rpy_deg | quat_wxyz})")
+
+
+class IkRequest(_CellFields):
+    """Every IK solution of one TCP pose: ``xyz_mm`` (mm) and one orientation, finite numbers.
+    With a cell (``obstacles``, or ``self_collision = true``), every configuration of the answer
+    carries ``collision``: null, or the closest pair that breaks the clearance and its distance."""
 
     robot: Name
     tool_mm: Number | None = None

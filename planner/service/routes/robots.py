@@ -7,7 +7,7 @@ from fastapi import APIRouter, HTTPException, Request
 import robots as robot_lib
 
 from ... import views
-from ..models import FkRequest, IkRequest, error_responses
+from ..models import CellRequest, FkRequest, IkRequest, error_responses
 from .common import API
 
 router = APIRouter()
@@ -58,4 +58,11 @@ def ik(req: IkRequest):
     T = views.target_matrix(req.xyz_mm, noa=req.noa, rpy_deg=req.rpy_deg, quat_wxyz=req.quat_wxyz)
     if req.work_frame is not None:   # the page: waypoints are in the job's work frame
         T = views.work_frame_matrix(req.work_frame) @ T
-    return views.ik_view(robot, T, req.q_ref_deg, all_branches=req.all_branches)
+    cell = views.request_cell(robot, **req.cell_fields())
+    return views.mark_collisions(views.ik_view(robot, T, req.q_ref_deg, all_branches=req.all_branches), cell)
+
+
+@router.post(f"{API}/cell", responses=error_responses(400, 404, 413, 422))
+def cell(req: CellRequest):
+    # the page's drawing of a job's cell: the obstacles in base, the tool's shape in link6
+    return views.cell_view(library_robot(req.robot, req.tool_mm, req.tool), **req.cell_fields())
