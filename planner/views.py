@@ -216,7 +216,7 @@ def request_cell(robot, **fields):
 def collision_marks(cell, joints_deg) -> list[dict | None]:
     """Per configuration of ``joints_deg`` (N, 6) (controller joints, degrees): None when every
     pair of ``cell`` keeps the clearance, else ``{"hits": [a, b], "distance_mm": d}``: the closest
-    pair (names as in plan.json's ``cell``) and its exact distance (0 when they overlap), by :meth:`planner.cell.Cell.check_configs`."""
+    pair (names as in plan.json's ``cell``) and its distance (exact below the clearance; 0 or less when they overlap), by :meth:`planner.cell.Cell.check_configs`."""
     q = np.radians(np.asarray(joints_deg, dtype=float).reshape(-1, 6))
     if not len(q):
         return []

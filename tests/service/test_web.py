@@ -603,3 +603,87 @@ def test_a_dragged_target_stays_in_the_view_and_the_reach(page, server, planned,
             page.mouse.move(*page.evaluate("window.sixr.gizmoHandle()")["centre"])
             page.mouse.wheel(0, 600)
             page.wait_for_timeout(300)
+
+
+def test_a_jobs_cell_is_drawn_the_table_marks_collisions_and_the_plan_shows_its_clearance(page, server):
+    """A job with obstacles (imported): the scene holds one translucent mesh per obstacle at its
+    pose in the base frame (the work frame applied, worked out here) with its size, the tool's
+    cylinder rides on link6 between the flange and the TCP (FK); a ball on one branch's elbow
+    marks that branch's rows in the configurations table with what it hits; the plan's least
+    clearance is the line under the program, as plan.json says."""
+    import json
+
+    import kinematics
+    import robots
+    from kinematics.pinocchio_model import urdf_link_frames
+    yaw, wf = 30.0, [10.0, 20.0, 0.0]
+    c, s = np.cos(np.radians(yaw)), np.sin(np.radians(yaw))
+    Rw = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    wp = JOB["waypoints"][0]
+    ik = httpx.post(server + "/v1/ik", json={"robot": "lai6r", "tool_mm": 10, "xyz_mm": wp["xyz_mm"], "noa": NOA,
+                                            "all_branches": True, "work_frame": {"xyz_mm": wf, "rpy_deg": [0, 0, yaw]}}).json()
+    rob = robots.load("lai6r", tool_length_mm=10)
+    up = ik["branches"][0]                                       # U-L-N: its elbow gets the ball
+    elbow = urdf_link_frames(rob, np.radians(up["joints_deg"])[None])[0, 3, :3, 3]
+    obstacles = [
+        {"name": "table", "shape": "box", "size_mm": [200.0, 300.0, 40.0], "xyz_mm": [500.0, 0.0, 200.0], "rpy_deg": [0, 0, 20]},
+        {"name": "post", "shape": "cylinder", "radius_mm": 50.0, "length_mm": 600.0, "xyz_mm": [-200.0, 500.0, 300.0],
+         "frame": "base"},
+        {"name": "ball", "shape": "sphere", "radius_mm": 40.0, "xyz_mm": (elbow * 1000).tolist(), "frame": "base"},
+    ]
+    job = {"name": "celljob", "robot": "lai6r", "tool": {"length_mm": 10.0, "radius_mm": 14.0},
+           "work_frame": {"xyz_mm": wf, "rpy_deg": [0, 0, yaw]}, "obstacles": obstacles, "clearance_mm": 10.0,
+           "self_collision": False,       # at these targets the down-elbow branches bring link3 within 10 mm of the tool
+           "waypoints": [dict(w, fj=50, pl=10) for w in JOB["waypoints"][:3]]}
+    shots.import_text(page, json.dumps(job))
+    page.wait_for_function("window.sixr.state().job.name === 'celljob' && window.sixr.state().cellDrawn.length === 4")
+    page.click('#wps tr[data-wp="0"] td:first-child')
+    shots.wait_idle(page)
+    st = shots.state(page)
+    assert st["job"]["obstacles"] == obstacles and st["job"]["tool"] == job["tool"]      # kept as imported
+    drawn = {d["cellName"]: d for d in st["cellDrawn"]}
+    assert set(drawn) == {"table", "post", "ball", "tool"}
+    # the box: in the work frame, turned by the work frame's yaw and its own
+    T = np.array(drawn["table"]["T_world"])
+    np.testing.assert_allclose(T[:3, 3], (Rw @ np.array(obstacles[0]["xyz_mm"]) + wf) / 1000, atol=1e-9)
+    t = np.radians(yaw + 20)
+    np.testing.assert_allclose(T[:3, :3], [[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]], atol=1e-9)
+    np.testing.assert_allclose(drawn["table"]["geometry_box"]["max"], [0.1, 0.15, 0.02], atol=1e-9)
+    np.testing.assert_allclose(np.array(drawn["post"]["T_world"])[:3, 3], [-0.2, 0.5, 0.3], atol=1e-9)
+    np.testing.assert_allclose(drawn["post"]["geometry_box"]["max"], [0.05, 0.05, 0.3], atol=1e-6)     # along z
+    np.testing.assert_allclose(np.array(drawn["ball"]["T_world"])[:3, 3], elbow, atol=1e-9)
+    np.testing.assert_allclose(drawn["ball"]["geometry_box"]["max"], [0.04] * 3, atol=1e-6)
+    assert all(drawn[n]["parent"] == "base" and 0 < drawn[n]["opacity"] < 1 for n in ("table", "post", "ball"))
+    tool = drawn["tool"]
+    assert tool["parent"] == "link6" and tool["kind"] == "cylinder"
+    np.testing.assert_allclose(tool["geometry_box"]["max"], [0.014, 0.014, 0.005], atol=1e-6)
+    q = np.radians(st["arm"]["joints_deg"])
+    flange, tcp = kinematics.fk(robots.load("lai6r", tool_length_mm=0), q)[:3, 3], kinematics.fk(rob, q)[:3, 3]
+    np.testing.assert_allclose(np.array(tool["T_world"])[:3, 3], (flange + tcp) / 2, atol=1e-6)
+    # the configurations table: the up-elbow branches hit the ball, no other does
+    rows = page.locator("#cfgs tbody tr")
+    assert page.is_visible("#cfg-coll") and rows.count() == len(st["configRows"])
+    for i, b in enumerate(st["configRows"]):
+        same_elbow = np.allclose(urdf_link_frames(rob, np.radians(b["joints_deg"])[None])[0, 3, :3, 3], elbow, atol=1e-9)
+        text = rows.nth(i).locator("td").last.inner_text()
+        klass = rows.nth(i).get_attribute("class") or ""
+        if same_elbow:
+            assert b["collision"] and "ball" in b["collision"]["hits"] and "collides" in klass and "ball" in text, (i, b)
+        elif b["collision"] is None:
+            assert text == "free" and "collides" not in klass, (i, b)
+        else:                                   # the arm against itself (self_collision: on with obstacles)
+            assert "ball" not in b["collision"]["hits"] and "ball" not in text and "collides" in klass, (i, b)
+    assert any("collides" in (rows.nth(i).get_attribute("class") or "") for i in range(rows.count()))
+    # the plan's least clearance under the program, as plan.json has it
+    shots.plan(page)
+    assert not page.locator('[data-err="plan"]').inner_text()
+    pj = httpx.get(server + page.get_attribute("#dl-program", "href").rsplit("/", 1)[0] + "/plan", timeout=60).json()
+    cell = pj["cell"]
+    line = page.locator("#clearance").inner_text()
+    assert line.startswith(f"min clearance {cell['min_clearance_mm']:.1f} mm ({'–'.join(cell['min_clearance_pair'])}, "
+                           f"move {cell['min_clearance_move'] + 1})"), line
+    assert cell["min_clearance_mm"] >= 10.0 - 1e-6
+    shots.import_text(page, (ROOT / "experiments/jobs/paper_box.toml").read_text())   # back to the paper job
+    page.wait_for_function("window.sixr.state().robot === 'lai6r' && window.sixr.state().job.name === 'paper_box'")
+    shots.wait_idle(page)
+    assert shots.state(page)["cellDrawn"] == [] or [d["cellName"] for d in shots.state(page)["cellDrawn"]] == ["tool"]

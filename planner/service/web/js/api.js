@@ -25,7 +25,7 @@ async function call(method, path, body) {
 function toolQuery(tool) {
   if (tool == null) return '';
   if (typeof tool === 'number') return `?tool_mm=${tool}`;
-  const q = Object.entries(tool).filter(([, v]) => v != null).map(([k, v]) => `tool_${k}=${encodeURIComponent(v.join(','))}`);
+  const q = Object.entries(tool).filter(([k, v]) => v != null && ['xyz_mm', 'rpy_deg', 'quat_wxyz'].includes(k)).map(([k, v]) => `tool_${k}=${encodeURIComponent(v.join(','))}`);
   return q.length ? `?${q.join('&')}` : '';
 }
 
@@ -38,6 +38,7 @@ export const api = {
   dialects: () => call('GET', '/v1/dialects'),
   fk: (body) => call('POST', '/v1/fk', body),
   ik: (body) => call('POST', '/v1/ik', body),
+  cell: (body) => call('POST', '/v1/cell', body),
   plan: (body) => call('POST', '/v1/plan', body),
   importJob: (text, format) => call('POST', '/v1/job-import', { text, format }),
   text: (url) => call('GET', url),

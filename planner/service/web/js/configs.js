@@ -8,6 +8,9 @@
 // selection chose at this waypoint is marked (class `chosen`, a drawn check mark labelled
 // "chosen by the plan") and the note under the table gives the planned joints (a 2*pi variant
 // of the row's where the plan took one). Joint names are the robot file's (KUKA A1..A6).
+// With a cell (the job's obstacles or self_collision: the answer has clearance_mm), a last
+// column names what each configuration hits ("link2–ball 4.0 mm", class `collides` on the row)
+// or says "free"; without one the column is hidden.
 
 const f3 = (v) => (Math.abs(v) < 5e-6 ? 0 : v).toFixed(4);
 const SVG = 'http://www.w3.org/2000/svg';
@@ -88,6 +91,9 @@ export class ConfigTable {
     this.chosen = null;
     this.chosenEl.textContent = '';
     this.statusEl.textContent = answer.reason;
+    this.hasCell = answer.clearance_mm != null;
+    const th = this.tbody.closest('table') && this.tbody.closest('table').querySelector('#cfg-coll');
+    if (th) th.hidden = !this.hasCell;
     this.tbody.replaceChildren(...this.rows.map((b, i) => this.row(b, i)));
   }
 
@@ -112,6 +118,18 @@ export class ConfigTable {
       if (k === FIRST_JOINT + n && !b.within_limits) td.classList.add('bad');
       tr.append(td);
     });
+    if (this.hasCell) {
+      const td = document.createElement('td');
+      const c = b.collision;
+      td.textContent = c ? `${c.hits.join('–')} ${c.distance_mm.toFixed(1)} mm` : 'free';
+      if (c) {
+        td.classList.add('hit');
+        td.title = c.distance_mm > 0 ? `${c.hits[0]} and ${c.hits[1]} are ${c.distance_mm.toFixed(1)} mm apart, closer than the clearance`
+          : `${c.hits[0]} and ${c.hits[1]} overlap`;
+        tr.classList.add('collides');
+      }
+      tr.append(td);
+    }
     tr.addEventListener('click', () => this.pick(i));
     return tr;
   }

@@ -11,7 +11,7 @@ import { View } from './scene.js';
 const $ = (id) => document.getElementById(id);
 const nums = (text) => { const v = text.trim().split(/[\s,]+/).filter(Boolean).map(Number); return v.some((x) => !Number.isFinite(x)) ? null : v; };
 
-const state = { robot: null, urdfText: null, extras: {}, toolTransform: null, busy: 0, ikSeq: 0, lastIk: null, ready: false,
+const state = { robot: null, urdfText: null, extras: {}, toolTransform: null, toolExtras: {}, cell: null, cellSeq: 0, busy: 0, ikSeq: 0, lastIk: null, ready: false,
   reachSeq: 0, reachPending: false, reach: [] };
 const view = new View($('view'));
 const table = new WaypointTable(document.querySelector('#wps tbody'), { onChange: waypointsChanged, onSelect: selectionChanged });
@@ -60,11 +60,12 @@ function readJob() {
   const errors = [];
   const job = { ...state.extras, name: $('jobname').value.trim() || 'job', robot: $('robot').value };
   const tool = $('tool').value.trim();
-  if (state.toolTransform) job.tool = state.toolTransform;
+  if (state.toolTransform) job.tool = { ...state.toolTransform };
   else if (tool !== '') {
     if (!Number.isFinite(Number(tool))) errors.push(['tool', 'tool.length_mm: expected a number']);
     else job.tool = { length_mm: Number(tool) };
   }
+  if (Object.keys(state.toolExtras).length) job.tool = { ...(job.tool || {}), ...state.toolExtras };   // collision shape, load
   const wf = workFrame();
   if (!wf.xyz_mm || wf.xyz_mm.length !== 3) errors.push(['work_frame', 'work_frame.xyz_mm: expected 3 numbers']);
   if (!wf.rpy_deg || wf.rpy_deg.length !== 3) errors.push(['work_frame', 'work_frame.rpy_deg: expected 3 numbers']);
@@ -98,7 +99,10 @@ async function loadJob(job) {
   $('home').checked = !!job.return_home;
   if (job.return_home) { $('home-fj').value = job.return_home.fj ?? 100; $('home-pl').value = job.return_home.pl ?? 10; }
   const tool = job.tool || {};
-  state.toolTransform = tool.length_mm == null && (tool.xyz_mm || tool.rpy_deg || tool.quat_wxyz) ? tool : null;
+  const FORM = ['length_mm', 'xyz_mm', 'rpy_deg', 'quat_wxyz'];   // the page edits the length; the rest is kept as imported
+  state.toolExtras = Object.fromEntries(Object.entries(tool).filter(([k]) => !FORM.includes(k)));
+  state.toolTransform = tool.length_mm == null && (tool.xyz_mm || tool.rpy_deg || tool.quat_wxyz)
+    ? Object.fromEntries(Object.entries(tool).filter(([k]) => FORM.includes(k))) : null;
   $('tool').disabled = !!state.toolTransform;
   if (job.profile) ensureProfile(job.profile);
   for (const p of Object.keys(job.weights || {})) ensureProfile(p);
@@ -144,6 +148,41 @@ async function reloadUrdf() {
   view.setArm(start && start.length === 6 ? start : state.robot.home_deg);
   updateTargets();
   refreshIk();
+  refreshCell();
+}
+
+// ------------------------------------------------------------------ the cell (obstacles, tool shape)
+// The job's cell fields as the API takes them (the job's keys), {} without any.
+const CELL_KEYS = ['obstacles', 'clearance_mm', 'self_collision'];
+function cellFields(job) {
+  return Object.fromEntries(CELL_KEYS.filter((k) => job[k] != null).map((k) => [k, job[k]]));
+}
+
+// The robot's tool in a request: the job's tool table when it has more than a length (a
+// transform, a collision radius or mesh), else tool_mm.
+function toolFields(job) {
+  if (state.toolTransform || Object.keys(state.toolExtras).length) return job.tool ? { tool: job.tool } : {};
+  return job.tool && job.tool.length_mm != null ? { tool_mm: job.tool.length_mm } : {};
+}
+
+// Draw the job's obstacles and the tool's shape as the planner reads them (POST /v1/cell).
+async function refreshCell() {
+  const seq = ++state.cellSeq;
+  if (!state.robot) return;
+  const { job } = readJob();
+  if (!T_base_work()) return;
+  busy(1);
+  try {
+    const cell = await api.cell({ robot: job.robot, ...toolFields(job), work_frame: job.work_frame, ...cellFields(job) });
+    if (seq !== state.cellSeq) return;
+    state.cell = cell;
+    view.setCell(cell);
+  } catch (e) {
+    if (seq !== state.cellSeq) return;
+    state.cell = null;
+    view.setCell(null);
+    routeError(e, 'plan');
+  } finally { busy(-1); }
 }
 
 // How far the TCP can lie from the flange (m): the tool length, or the length of the tool
@@ -210,9 +249,9 @@ view.onGizmo = (i, matrixWorld) => {
 // The /v1/ik request for a waypoint of the job on screen (not for an approach-only one).
 function ikBody(wp, allBranches, job = readJob().job) {
   const kind = orientationKind(wp);
-  const body = { robot: job.robot, xyz_mm: wp.xyz_mm, all_branches: allBranches, work_frame: job.work_frame };
-  if (state.toolTransform) body.tool = state.toolTransform;
-  else if (job.tool && job.tool.length_mm != null) body.tool_mm = job.tool.length_mm;
+  // the configuration table (all branches) marks what each configuration hits; the reach check does not ask
+  const body = { robot: job.robot, xyz_mm: wp.xyz_mm, all_branches: allBranches, work_frame: job.work_frame,
+    ...toolFields(job), ...(allBranches ? cellFields(job) : {}) };
   body[kind] = kind === 'noa' ? [...wp.noa.n, ...wp.noa.o, ...wp.noa.a] : wp[kind];
   return body;
 }
@@ -358,7 +397,7 @@ async function boot() {
   $('robot').value = 'lai6r';
   $('robot').addEventListener('change', () => robotChanged());
   $('tool').addEventListener('change', async () => { clearErrors(['tool']); busy(1); try { await reloadUrdf(); } catch (e) { routeError(e, 'tool'); } finally { busy(-1); } });
-  for (const id of ['wf-xyz', 'wf-rpy']) $(id).addEventListener('change', () => { clearErrors(['work_frame']); if (!T_base_work()) fieldError('work_frame', 'work_frame: expected 3 numbers in each field'); updateTargets(); refreshIk(); });
+  for (const id of ['wf-xyz', 'wf-rpy']) $(id).addEventListener('change', () => { clearErrors(['work_frame']); if (!T_base_work()) fieldError('work_frame', 'work_frame: expected 3 numbers in each field'); updateTargets(); refreshIk(); refreshCell(); });
   $('start').addEventListener('change', () => { const q = nums($('start').value); if (q && q.length === 6) view.setArm(q); });
   // any other change of the job (tool, frame, start, return home) or of the plan's options makes the plan on screen stale
   for (const box of [document.querySelector('header'), $('jobbox')]) {
@@ -398,6 +437,7 @@ window.sixr = Object.freeze({
     arm: { joints_deg: copy(view.armDeg), tcp_m: view.tcpOf(view.arm) },
     time: planPanel.time, duration: planPanel.traj ? planPanel.traj.duration : null, planned: !!planPanel.result,
     tcp_speed_mm_s: planPanel.tcpSpeed(),
+    cell: copy(state.cell), cellDrawn: view.cellInfo(), clearance: copy(planPanel.clearance),
   }),
   fkProbe: (qDeg) => view.fkProbe(qDeg),   // T_base_tcp of the drawn URDF model (m), a separate instance
   gizmoHandle: () => view.gizmoHandle(),   // screen points to drag the gizmo's x arrow with a mouse

@@ -20,6 +20,7 @@ export class PlanPanel {
     this.jointNames = jointNames;
     this.result = null;
     this.traj = null;
+    this.clearance = null;
     this.time = 0;
     this.playing = false;
     $('time').addEventListener('input', () => this.seek(Number($('time').value)));
@@ -30,7 +31,8 @@ export class PlanPanel {
 
   clear() {
     this.stop();
-    this.result = this.traj = null;
+    this.result = this.traj = this.clearance = null;
+    $('clearance').textContent = '';
     this.stale = false;
     $('nc').textContent = '';
     $('nc-info').textContent = '';
@@ -63,6 +65,7 @@ export class PlanPanel {
       if (k === 'data') { a.hidden = false; a.textContent = `data (${names[k]})`; }
       a.classList.remove('disabled');
     }
+    this.showClearance(await api.text(res.artifacts.plan));
     this.traj = parseTrajectoryCsv(await api.text(res.artifacts.csv));
     this.view.setPath(this.traj.xyz);
     const slider = $('time');
@@ -71,6 +74,16 @@ export class PlanPanel {
     slider.disabled = $('play').disabled = false;
     this.seek(0);
     return res;
+  }
+
+  // The plan's least clearance (plan.json's "cell": the pair and the move where it occurs), for
+  // a job with a cell; nothing without one.
+  showClearance(planJson) {
+    const c = planJson && planJson.cell;
+    if (!c || c.min_clearance_mm == null) { this.clearance = null; $('clearance').textContent = ''; return; }
+    this.clearance = { mm: c.min_clearance_mm, pair: c.min_clearance_pair, move: c.min_clearance_move, clearance_mm: c.clearance_mm };
+    $('clearance').textContent = `min clearance ${c.min_clearance_mm.toFixed(1)} mm (${c.min_clearance_pair.join('–')}, move ${c.min_clearance_move + 1});`
+      + ` kept ≥ ${c.clearance_mm} mm`;
   }
 
   // The job was edited after this plan: say so beside the program (plan again to refresh it).

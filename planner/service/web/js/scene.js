@@ -1,6 +1,9 @@
 // The 3D view: the robot from its URDF (urdf-loader), a ghost arm, base and tool frames in
 // distinct colours (paper Fig. 24), a floor grid, the targets with a drag gizmo, the TCP path.
 // The scene is the robot base frame, in metres, z up.
+// The cell (setCell, from POST /v1/cell): the job's obstacles, translucent, in the base frame
+// (a box, cylinder or sphere as the planner checks it; a mesh as its bounding box), and the
+// tool's collision shape on the URDF's link6.
 // A target marked unreachable (setUnreachable) is drawn red. Dragging a target keeps it where
 // it can be seen and reached: a move is cut short where the target would leave the view (its
 // centre within CLAMP_NDC of the canvas edges) or the robot's reach sphere (radius reach_m about
@@ -15,6 +18,8 @@ const D2R = Math.PI / 180;
 export const BASE_COLOURS = [0xe53935, 0x43a047, 0x1e63d6];   // x y z
 export const TOOL_COLOURS = [0xff8f00, 0x8e24aa, 0x00acc1];   // n o a
 export const TARGET_COLOURS = { selected: 0xffb300, other: 0x37474f, unreachable: 0xd93025 };
+export const OBSTACLE_COLOURS = [0xf57c00, 0x8d6e63, 0x009688, 0xd81b60, 0x673ab7, 0x78909c];
+export const TOOL_SHAPE_COLOUR = 0xfbc02d;
 export const CLAMP_NDC = 0.92;   // a dragged target's centre stays inside 92 % of the canvas half-size
 
 function triad(length, colours, radius) {
@@ -56,6 +61,28 @@ function matrix4(T) {   // row-major 4x4 (nested) -> THREE.Matrix4
   return m;
 }
 
+// One cell shape of POST /v1/cell ({name, kind, T, dims_m, box_m}) as a mesh at its pose in its
+// frame; three's cylinders are along y, the planner's along z.
+function cellShape(s, colour, opacity) {
+  let geom, offset = null;
+  const d = s.dims_m;
+  if (s.kind === 'box') geom = new THREE.BoxGeometry(d[0], d[1], d[2]);
+  else if (s.kind === 'sphere') geom = new THREE.SphereGeometry(d[0], 24, 16);
+  else if (s.kind === 'cylinder' || s.kind === 'capsule') {
+    geom = s.kind === 'cylinder' ? new THREE.CylinderGeometry(d[0], d[0], d[1], 24) : new THREE.CapsuleGeometry(d[0], d[1], 8, 16);
+    geom.rotateX(Math.PI / 2);
+  } else {   // a mesh: its bounding box in its own frame
+    const lo = s.box_m.min, hi = s.box_m.max;
+    geom = new THREE.BoxGeometry(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    offset = [0, 1, 2].map((k) => (lo[k] + hi[k]) / 2);
+  }
+  if (offset) geom.translate(...offset);
+  const mesh = new THREE.Mesh(geom, new THREE.MeshPhongMaterial({ color: colour, transparent: opacity < 1, opacity, depthWrite: opacity >= 1 }));
+  matrix4(s.T).decompose(mesh.position, mesh.quaternion, mesh.scale);
+  mesh.userData = { cellName: s.name, kind: s.kind, dims_m: [...d], box_m: s.box_m || null };
+  return mesh;
+}
+
 export class View {
   constructor(container) {
     this.container = container;
@@ -95,6 +122,10 @@ export class View {
     this.scene.add(this.gizmo.getHelper());
     this.path = null;
     this.arm = this.ghost = this.probe = null;
+    this.cellGroup = new THREE.Group();
+    this.scene.add(this.cellGroup);
+    this.cell = null;
+    this.toolShape = null;
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
@@ -140,10 +171,43 @@ export class View {
     this.arm.links.tcp.add(this.toolFrame);
     this.baseFrame.scale.setScalar(s);
     this.scene.add(this.arm, this.ghost);
+    this.toolShape = null;
+    this.setCell(this.cell);
     this.camera.position.set(1.3 * s, -1.1 * s, 0.9 * s);
     this.orbit.target.set(0.18 * s, 0, 0.44 * s);
     this.orbit.update();
     this.render();
+  }
+
+  // The cell of POST /v1/cell ({obstacles, tool}) or null: obstacles in the scene (the base
+  // frame), the tool's shape on the arm's link6.
+  setCell(cell) {
+    this.cell = cell;
+    this.cellGroup.clear();
+    if (this.toolShape) { this.toolShape.removeFromParent(); this.toolShape = null; }
+    if (cell) {
+      cell.obstacles.forEach((o, k) => this.cellGroup.add(cellShape(o, OBSTACLE_COLOURS[k % OBSTACLE_COLOURS.length], 0.45)));
+      if (cell.tool && this.arm && this.arm.links.link6) {
+        this.toolShape = cellShape(cell.tool, TOOL_SHAPE_COLOUR, 0.8);
+        this.arm.links.link6.add(this.toolShape);
+      }
+    }
+    this.render();
+  }
+
+  // What the cell drawing holds (test hook): per shape its name, kind, sizes, parent (the scene
+  // or the URDF link), world pose (row-major, m) and its geometry's bounding box in its own frame.
+  cellInfo() {
+    const shapes = [...this.cellGroup.children, ...(this.toolShape ? [this.toolShape] : [])];
+    return shapes.map((m) => {
+      m.updateMatrixWorld(true);
+      const e = m.matrixWorld.elements;
+      m.geometry.computeBoundingBox();
+      const bb = m.geometry.boundingBox;
+      return { ...m.userData, parent: m.parent === this.cellGroup ? 'base' : m.parent.name,
+        T_world: [0, 1, 2, 3].map((i) => [0, 1, 2, 3].map((j) => e[j * 4 + i])),
+        geometry_box: { min: bb.min.toArray(), max: bb.max.toArray() }, opacity: m.material.opacity, visible: m.visible };
+    });
   }
 
   urdfValues(qDeg) {
