@@ -111,6 +111,8 @@ class Cell:
         self.names = [s.name for s in shapes + obstacles]
         self._geoms = [s.geometry() for s in shapes + obstacles]
         self._obs_T = obs_T
+        self._shape_T = np.array([s.T for s in shapes]).reshape(-1, 4, 4)
+        self._coal = None                  # coal's request, result and the obstacles' transforms, on first use
         # motion radii: joint j (0-based) moves the shapes on frames >= j + 1
         placements, _ = joint_placements(robot.chain)
         self._placements = np.array(placements)
@@ -185,37 +187,62 @@ class Cell:
 
     def exact_distances(self, Fs: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """coal's distance of pairs ``cols`` at configurations ``rows`` (``Fs``: the shapes'
-        link frames (N, R, 4, 4))."""
+        link frames (N, R, 4, 4)); the shapes' poses are computed as one batch, the loop only
+        calls coal."""
         import coal
-        req = coal.DistanceRequest()
-        req.gjk_tolerance = GJK_TOLERANCE_M
-        res = coal.DistanceResult()
-        out = np.empty(len(rows))
-        shapes = self.shapes
-        geoms = self._geoms
+        if self._coal is None:
+            req = coal.DistanceRequest()
+            req.gjk_tolerance = GJK_TOLERANCE_M
+            self._coal = (req, coal.DistanceResult(), [coal.Transform3s(T[:3, :3], T[:3, 3]) for T in self._obs_T])
+        req, res, obs_tf = self._coal
         R = self.R
-        for k, (n, p) in enumerate(zip(rows.tolist(), cols.tolist())):
-            a, b = self.pairs[p]
-            Ta = Fs[n, a] @ shapes[a].T
-            Tb = self._obs_T[b - R] if b >= R else Fs[n, b] @ shapes[b].T
+        ia, ib = self.pairs[cols, 0], self.pairs[cols, 1]
+        TA = Fs[rows, ia] @ self._shape_T[ia]
+        env = ib >= R
+        TB = np.empty_like(TA)
+        TB[~env] = Fs[rows[~env], ib[~env]] @ self._shape_T[ib[~env]]
+        RA, tA = np.ascontiguousarray(TA[:, :3, :3]), np.ascontiguousarray(TA[:, :3, 3])
+        RB, tB = np.ascontiguousarray(TB[:, :3, :3]), np.ascontiguousarray(TB[:, :3, 3])
+        geoms, tf, dist = self._geoms, coal.Transform3s, coal.distance
+        out = np.empty(len(rows))
+        for k, (a, b, e) in enumerate(zip(ia.tolist(), ib.tolist(), env.tolist())):
             res.clear()
-            out[k] = coal.distance(geoms[a], coal.Transform3s(Ta[:3, :3], Ta[:3, 3]), geoms[b],
-                                   coal.Transform3s(Tb[:3, :3], Tb[:3, 3]), req, res)
+            out[k] = dist(geoms[a], tf(RA[k], tA[k]), geoms[b], obs_tf[b - R] if e else tf(RB[k], tB[k]), req, res)
         return out
 
     def check_configs(self, q: np.ndarray, refine_below: float | None = None) -> ConfigCheck:
-        """Each configuration's least pair distance and whether it keeps the clearance. Distances
-        are exact below ``refine_below`` (default: the clearance, which is all the decision
-        needs), lower bounds above it."""
+        """Each configuration's least pair distance and whether it keeps the clearance.
+
+        With the default ``refine_below`` (the clearance: all the decision needs) a configuration
+        is decided by its first pair proven closer than the clearance (capsule pairs from the
+        numpy levels; otherwise coal on its pairs below the clearance, nearest bound first, until
+        one is): ``min_dist``/``pair`` then name that pair (its exact distance), and for a
+        configuration that keeps the clearance its least bound. With a larger ``refine_below``
+        every distance below it is exact."""
         from .check import distances
         q = np.atleast_2d(np.asarray(q, dtype=float))
+        n = len(q)
         if len(self.pairs) == 0:
-            n = len(q)
             return ConfigCheck(ok=np.ones(n, dtype=bool), min_dist=np.full(n, np.inf), pair=np.full(n, -1))
-        D = distances(self, q, self.clearance if refine_below is None else refine_below).d
+        c = self.clearance
+        if refine_below is not None and refine_below > c:
+            D = distances(self, q, refine_below).d
+        else:
+            dist = distances(self, q, c, exact=False)
+            D = dist.d
+            Fs = dist.frames[:, self.frame_of]
+            # open: below the clearance on a bound only (not exact)
+            open_ = (D < c) & ~self.exact_pairs
+            undecided = ~((D < c) & self.exact_pairs).any(axis=1) & open_.any(axis=1)
+            while undecided.any():
+                rows = np.flatnonzero(undecided)
+                cols = np.argmin(np.where(open_[rows], D[rows], np.inf), axis=1)
+                D[rows, cols] = self.exact_distances(Fs, rows, cols)
+                open_[rows, cols] = False
+                undecided[rows] = (D[rows, cols] >= c) & open_[rows].any(axis=1)
         k = np.argmin(D, axis=1)
-        dmin = D[np.arange(len(q)), k]
-        return ConfigCheck(ok=dmin >= self.clearance, min_dist=dmin, pair=k)
+        dmin = D[np.arange(n), k]
+        return ConfigCheck(ok=dmin >= c, min_dist=dmin, pair=k)
 
 
 def _link_index(name: str) -> int:

@@ -86,10 +86,11 @@ class Distances:
     refined_below: float | np.ndarray
 
 
-def distances(cell, q: np.ndarray, refine_below=None) -> Distances:
+def distances(cell, q: np.ndarray, refine_below=None, *, exact: bool = True) -> Distances:
     """Every checked pair's distance at controller joints ``q`` (N, 6) (see the module docstring);
     exact where below ``refine_below`` (a number, or an (N, P) array: per configuration and pair;
-    default: the clearance plus :data:`REFINE_BAND_M`)."""
+    default: the clearance plus :data:`REFINE_BAND_M`). ``exact=False``: the numpy levels only
+    (the caller refines what it needs: :meth:`planner.cell.Cell.check_configs`)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     N = len(q)
     thr = cell.clearance + REFINE_BAND_M if refine_below is None else refine_below
@@ -131,8 +132,8 @@ def distances(cell, q: np.ndarray, refine_below=None) -> Distances:
         keep_box = env[cols] & (lvl1 > 0) & (lvl1 > seg)   # the boxes' gap is the better bound
         d[rows, cols] = np.where(keep_box, lvl1, seg)
     # level 3: coal's exact distance where the bound is still below the threshold
-    rows, cols = np.nonzero((d < thr) & ~cell.exact_pairs)
-    if rows.size:
+    rows, cols = np.nonzero((d < thr) & ~cell.exact_pairs) if exact else ((), ())
+    if len(rows):
         d[rows, cols] = cell.exact_distances(Fs, rows, cols)
     return Distances(d=d, frames=F, refined_below=thr)
 

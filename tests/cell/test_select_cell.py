@@ -108,8 +108,10 @@ def test_a_table_the_tool_would_touch_is_an_error_naming_the_waypoint(free):
         pipeline.plan(with_cell([table], self_collision=False, **_start_at_first(free)))
     msg = str(e.value)
     assert "waypoints[1] (2 forward): every configuration collides (clearance_mm = 10)" in msg
-    for lab in ("ULN", "ULF", "DLN", "DRF"):
+    for lab in ("ULN", "ULF"):
         assert f"{lab}: tool and table 2.0 mm apart" in msg
+    for lab in ("DLN", "DRF"):          # elbow down, the forearm (or the tool) meets the plate too
+        assert f"{lab}: link3 and table overlap" in msg or f"{lab}: tool and table 2.0 mm apart" in msg
 
 
 def test_the_table_is_allowed_to_touch_the_tool(free):
