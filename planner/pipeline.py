@@ -92,7 +92,7 @@ def _run_selection(job: Job, profile: str | Profile | None = None) -> SelectionR
     if cell is not None and cell_report is not None and node_dist is not None:
         from .selection.collision import select_in_cell
         sel = select_in_cell(job, robot, cell, cands, prof, q_start, fj, segments, extra if segments else None,
-                             node_dist, cell_report)
+                             node_dist, cell_report, home=q_start if job.return_home is not None else None)
         sel.warnings = list(cell_report.notes) + list(sel.warnings)
     else:
         sel = select(robot, cands, prof, q_start, fj, edge_extra=extra if segments else None)

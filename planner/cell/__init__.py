@@ -179,11 +179,8 @@ class Cell:
         return self.names[a], self.names[b]
 
     def describe(self, p: int, d: float) -> str:
-        """``'link3 and pillar: 4.2 mm apart'`` (or ``'... overlap by 3 mm'``) for pair ``p`` at distance ``d`` (m)."""
-        a, b = self.pair_names(p)
-        if d < 0:
-            return f"{a} and {b} overlap ({-d * 1e3:.1f} mm deep)"
-        return f"{a} and {b} {d * 1e3:.1f} mm apart"
+        """:func:`describe` of pair ``p`` at distance ``d`` (m)."""
+        return describe(self.pair_names(p), d)
 
     def exact_distances(self, Fs: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """coal's distance of pairs ``cols`` at configurations ``rows`` (``Fs``: the shapes'
@@ -243,6 +240,13 @@ class Cell:
         k = np.argmin(D, axis=1)
         dmin = D[np.arange(n), k]
         return ConfigCheck(ok=dmin >= c, min_dist=dmin, pair=k)
+
+
+def describe(names: tuple, d: float) -> str:
+    """``'link3 and pillar 4.2 mm apart'``, or ``'link3 and pillar overlap (3.0 mm deep)'``: a pair
+    of shapes (names) at distance ``d`` (m), as every message of the cell says it."""
+    a, b = names
+    return f"{a} and {b} overlap ({-d * 1e3:.1f} mm deep)" if d < 0 else f"{a} and {b} {d * 1e3:.1f} mm apart"
 
 
 def _link_index(name: str) -> int:
@@ -403,6 +407,6 @@ def build_cell(job, robot) -> Cell | None:
     return cell
 
 
-__all__ = ["Cell", "ConfigCheck", "build_cell", "cell_active", "self_checked", "arm_shapes", "urdf_collision", "obstacle_shapes",
+__all__ = ["Cell", "ConfigCheck", "describe", "build_cell", "cell_active", "self_checked", "arm_shapes", "urdf_collision", "obstacle_shapes",
            "LINKS",
            "DEFAULT_TOOL_RADIUS_MM"]

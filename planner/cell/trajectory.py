@@ -28,11 +28,10 @@ class Hit:
     distance: float
 
     def describe(self) -> str:
-        a, b = self.pair
-        if a == "(not proven)":
+        from . import describe
+        if self.pair[0] == "(not proven)":
             return "clearance not proven within the advancement's step limit"
-        return f"{a} and {b} overlap ({-self.distance * 1e3:.1f} mm deep)" if self.distance < 0 \
-            else f"{a} and {b} {self.distance * 1e3:.1f} mm apart"
+        return describe(self.pair, self.distance)
 
 
 def first_hit(cell, Q: np.ndarray) -> Hit | None:

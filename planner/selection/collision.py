@@ -36,6 +36,8 @@ import numpy as np
 
 from kinematics.labels import BRANCH_LABELS
 
+from ..cell import describe
+
 from .candidates import Candidates
 from .costs import clearance_penalty
 from .select import Selection, SelectionStatus, select, start_side
@@ -119,12 +121,7 @@ def _by_label(drops: list, cell) -> str:
     for d in drops:
         if d.label not in best or d.distance < best[d.label].distance:
             best[d.label] = d
-    parts = []
-    for lab, d in best.items():
-        a, b = d.hit
-        how = f"overlap ({-d.distance * 1e3:.1f} mm deep)" if d.distance < 0 else f"{d.distance * 1e3:.1f} mm apart"
-        parts.append(f"{lab}: {a} and {b} {how}")
-    return "; ".join(parts)
+    return "; ".join(f"{lab}: {describe(d.hit, d.distance)}" for lab, d in best.items())
 
 
 def check_start(job, cell, q_start: np.ndarray) -> None:
@@ -138,10 +135,16 @@ def check_start(job, cell, q_start: np.ndarray) -> None:
 
 
 def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.ndarray, fj: np.ndarray,
-                   segments: dict, movl_extra, node_dist: dict, report: CellReport) -> Selection:
+                   segments: dict, movl_extra, node_dist: dict, report: CellReport,
+                   home: np.ndarray | None = None) -> Selection:
     """The exact optimum over the moves proven free (the module docstring): ``movl_extra(i, prev,
     rung)`` is the linear moves' edge term (or None), ``node_dist`` the candidates' least
-    distances (:func:`filter_candidates`)."""
+    distances (:func:`filter_candidates`). ``home``: the program returns there after the last
+    waypoint (the job's ``[return_home]``): that move is proven too, for the last waypoint's
+    candidate, in the same lazy way (a last candidate whose return collides is refused). It is
+    checked to the whole home configuration; the program writes only the axes that change
+    (``planner.post.program.return_home_move``), which differ from it by under 0.05 deg, and the
+    timed trajectory's own check covers the move as programmed."""
     from ..cell.check import check_motions, check_path
     refused: dict[int, dict] = report.refused
     proven: dict[int, dict] = report.proven
@@ -164,11 +167,19 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
             paths[key] = None if k is None else seg.paths[k] + (qa - seg.paths[k, 0])
         return paths[key]
 
+    last = len(cands.rungs) - 1
+    no_return: dict[int, tuple] = {}           # last candidate -> what its return home hits
+    return_ok: set[int] = set()
+
     def extra(i, prev, rung):
         out = {}
         m = movl_extra(i, prev, rung) if movl_extra is not None else None
         if m is not None:
             out["movl"] = m
+        if i == last and no_return:
+            col = np.zeros((len(rung.q), 1))
+            col[list(no_return)] = np.inf
+            out["return home"] = col
         bad = refused.get(i)
         if bad:
             # prev is the whole previous rung in the recursion, one candidate in the breakdown
@@ -225,7 +236,17 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
         path = [(i, int(idx[i]), 0 if i == 0 else int(idx[i - 1])) for i in range(len(idx))]
         new = [(i, b, a) for i, b, a in path if (b, a) not in proven.get(i, {})]
         if not new:
-            return sel
+            b = int(idx[-1])
+            if home is None or b in return_ok:
+                return sel
+            res = check_motions(cell, cands.rungs[last].q[b][None], home[None])
+            report.checked_moves += 1
+            if res.ok[0]:
+                return_ok.add(b)
+                return sel
+            p = int(res.pair[0])
+            no_return[b] = (cell.pair_names(p) if p >= 0 else ("(not proven)", ""), float(res.dist[0]), float(res.s[0]))
+            continue
         check(new)
         hits = [(i, b, a) for i, b, a in new if (b, a) in refused.get(i, {})]
         for i, b, a in hits:        # the neighbourhood of each refused move, in one batch
@@ -241,7 +262,13 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
     if sel.status == SelectionStatus.INFEASIBLE and sel.failed:
         i = sel.failed[0][0]
         bad = refused.get(i, {})
-        if bad:
+        if i == last and no_return and len(no_return) == len(cands.rungs[last].q):
+            tried = {BRANCH_LABELS[int(cands.rungs[last].branch[b])].short: v for b, v in no_return.items()}
+            sel.failed = [(i, f"{_where(job, i)}: the return home collides from every configuration of it "
+                              f"(clearance_mm = {job.clearance_mm:g}): " + "; ".join(
+                                  f"from {lab}: {describe(n, d)} at {100 * s_:.1f} % of the move"
+                                  for lab, (n, d, s_) in sorted(tried.items())))] + sel.failed[1:]
+        elif bad:
             sel.failed = [(i, f"{_where(job, i)}: no collision-free move reaches it (clearance_mm = "
                               f"{job.clearance_mm:g}): {_describe_refused(cands, start, i, bad)}")] + sel.failed[1:]
     return sel
@@ -273,6 +300,5 @@ def _describe_refused(cands, start, i: int, bad: dict) -> str:
         if names[0] == "(not proven)":
             parts.append(f"to {lab}: clearance not proven within the advancement's step limit")
         else:
-            how = f"overlap ({-dist * 1e3:.1f} mm deep)" if dist < 0 else f"{dist * 1e3:.1f} mm apart"
-            parts.append(f"to {lab}: {names[0]} and {names[1]} {how} at {100 * s:.1f} % of the move")
+            parts.append(f"to {lab}: {describe(names, dist)} at {100 * s:.1f} % of the move")
     return "; ".join(parts)

@@ -274,3 +274,33 @@ def test_a_blend_that_cuts_into_an_obstacle_becomes_a_stop():
     assert any("waypoints[0]: PL becomes an exact stop (PL0)" in n and "tool and ball" in n for n in p.trajectory.notes)
     assert [ln.split("PL")[-1].rstrip(";") for ln in p.program_text.splitlines() if ln.startswith("MOVJ")][:2] == ["0", "0"]
     assert first_hit(rep.cell, p.trajectory.q) is None
+
+
+def test_the_return_home_is_proven_too():
+    """The paper job's first five waypoints with its [return_home]. A ball where the tool passes
+    on the way home from the free optimum's last configuration, clear of every waypoint
+    configuration and of every move between them: the selection does not end in that
+    configuration (its return would hit the ball), and the whole timed trajectory, the return
+    included, is clear."""
+    import kinematics
+    from planner.cell.trajectory import first_hit
+    five = {**PAPER, "waypoints": PAPER["waypoints"][:5]}
+    free = pipeline.run_selection(parse_job(five))
+    q = free.selection.q
+    path = np.vstack([free.q_start, q])
+    for f in np.linspace(0.2, 0.8, 13):
+        T = kinematics.fk(free.robot, q[-1] + f * (free.q_start - q[-1]))
+        ball = {"name": "ball", "shape": "sphere", "radius_mm": 6, "frame": "base",
+                "xyz_mm": list((T[:3, 3] + 0.004 * T[:3, 2]) * 1000.0)}
+        job = parse_job({**five, "obstacles": [ball], "self_collision": False, "clearance_mm": 5.0})
+        cell = build_cell(job, free.robot)
+        if check_motions(cell, path[:-1], path[1:]).ok.all() and not check_motions(cell, q[-1][None], free.q_start[None]).ok[0]:
+            break
+    else:
+        raise AssertionError("no place for the ball")
+    p = pipeline.plan(job)
+    rep = p.selection
+    assert not np.allclose(rep.selection.q[-1], q[-1])
+    assert check_motions(rep.cell, rep.selection.q[-1][None], rep.q_start[None]).ok[0]
+    assert first_hit(rep.cell, p.trajectory.q) is None
+    assert p.trajectory.moves[-1] == "return home"
