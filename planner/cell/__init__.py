@@ -112,7 +112,7 @@ class Cell:
         self._geoms = [s.geometry() for s in shapes + obstacles]
         self._obs_T = obs_T
         self._shape_T = np.array([s.T for s in shapes]).reshape(-1, 4, 4)
-        self._coal = None                  # coal's request, result and the obstacles' transforms, on first use
+        self._coal: tuple | None = None    # coal's request, result and the obstacles' transforms, on first use
         # motion radii: joint j (0-based) moves the shapes on frames >= j + 1
         placements, _ = joint_placements(robot.chain)
         self._placements = np.array(placements)

@@ -132,7 +132,10 @@ def distances(cell, q: np.ndarray, refine_below=None, *, exact: bool = True) -> 
         keep_box = env[cols] & (lvl1 > 0) & (lvl1 > seg)   # the boxes' gap is the better bound
         d[rows, cols] = np.where(keep_box, lvl1, seg)
     # level 3: coal's exact distance where the bound is still below the threshold
-    rows, cols = np.nonzero((d < thr) & ~cell.exact_pairs) if exact else ((), ())
+    if exact:
+        rows, cols = np.nonzero((d < thr) & ~cell.exact_pairs)
+    else:
+        rows = cols = np.zeros(0, dtype=np.intp)
     if len(rows):
         d[rows, cols] = cell.exact_distances(Fs, rows, cols)
     return Distances(d=d, frames=F, refined_below=thr)
