@@ -3,8 +3,8 @@
 the same shapes and pairs in the same run, and the paper job planned in that cell against the
 same job without a cell.
 
-The cell (:func:`paper_cell`): the paper's box job (experiments/jobs/paper_box.toml) in a
-workshop: a floor (the base stands on it: ``allowed_contacts = ["base_link"]``), the fixture
+The cell (experiments/jobs/workshop_cell.toml, :func:`paper_cell`): the paper's box job
+(experiments/jobs/paper_box.toml) in a workshop: a floor (the base stands on it: ``allowed_contacts = ["base_link"]``), the fixture
 box in front (the paper's targets surround it), a table, four fence panels, four pillars, a
 cable tray overhead, two shelves, a tool stand, a lamp, a barrel, a camera and a conveyor
 guard: 20 obstacles, boxes, cylinders and spheres, none of them in the way of the free plan
@@ -48,34 +48,13 @@ from planner.cell.check import check_motions, distances  # noqa: E402
 from planner.job import load_job, parse_job  # noqa: E402
 
 
+CELL_FILE = ROOT / "experiments" / "jobs" / "workshop_cell.toml"
+
+
 def paper_cell() -> list[dict]:
-    """The 20 obstacles of the benchmark cell (mm, the paper job's work frame = the base frame)."""
-    box = lambda name, size, xyz, **kw: {"name": name, "shape": "box", "size_mm": size, "xyz_mm": xyz, **kw}  # noqa: E731
-    cyl = lambda name, r, length, xyz, **kw: {"name": name, "shape": "cylinder", "radius_mm": r, "length_mm": length,  # noqa: E731
-                                              "xyz_mm": xyz, **kw}
-    sph = lambda name, r, xyz: {"name": name, "shape": "sphere", "radius_mm": r, "xyz_mm": xyz}  # noqa: E731
-    return [
-        box("floor", [4000, 4000, 20], [0, 0, -10], allowed_contacts=["base_link"]),
-        box("fixture", [200, 300, 300], [560, 0, 550]),
-        box("table", [600, 900, 40], [650, 0, 380]),
-        box("fence north", [3000, 20, 2000], [0, 1500, 1000]),
-        box("fence south", [3000, 20, 2000], [0, -1500, 1000]),
-        box("fence east", [20, 3000, 2000], [1500, 0, 1000]),
-        box("fence west", [20, 3000, 2000], [-1500, 0, 1000]),
-        cyl("pillar ne", 80, 2000, [1100, 1100, 1000]),
-        cyl("pillar nw", 80, 2000, [-1100, 1100, 1000]),
-        cyl("pillar se", 80, 2000, [1100, -1100, 1000]),
-        cyl("pillar sw", 80, 2000, [-1100, -1100, 1000]),
-        box("cable tray", [2400, 200, 80], [0, 900, 1900]),
-        box("shelf left", [400, 300, 30], [300, 900, 700]),
-        box("shelf right", [400, 300, 30], [300, -900, 700]),
-        cyl("tool stand", 60, 900, [-700, 600, 450]),
-        sph("lamp", 90, [-600, -700, 1600]),
-        cyl("barrel", 250, 800, [-900, -300, 400]),
-        sph("camera", 50, [800, 600, 1500]),
-        box("conveyor guard", [1200, 100, 600], [900, -700, 300]),
-        cyl("duct", 100, 1500, [-400, 0, 2100], rpy_deg=[0, 90, 0]),
-    ]
+    """The 20 obstacles of the benchmark cell (experiments/jobs/workshop_cell.toml)."""
+    import tomllib
+    return tomllib.loads(CELL_FILE.read_text())["obstacles"]
 
 
 def _pinocchio_geometry(cell):

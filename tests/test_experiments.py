@@ -107,3 +107,10 @@ def test_import_graph_script_prints_the_graph_and_its_cycles():
                          capture_output=True, text=True, check=True).stdout
     assert "planner.pipeline: " in out and "planner.model: -" in out      # the model imports no stage
     assert out.strip().splitlines()[-1].endswith(" cycles")
+
+
+def test_bench_collision_quick():
+    res = run("bench_collision.py", "--quick")
+    assert res.returncode == 0, res.stderr
+    assert "x pinocchio computeCollisions" in res.stdout and "agree with pinocchio's on 100.00 %" in res.stdout
+    assert "20 obstacles" in res.stdout and "the same path as without the cell: True" in res.stdout

@@ -221,6 +221,17 @@ class Cell:
         n = len(q)
         if len(self.pairs) == 0:
             return ConfigCheck(ok=np.ones(n, dtype=bool), min_dist=np.full(n, np.inf), pair=np.full(n, -1))
+        M = self.robot.chain.joint_map
+        if n > 1 and np.array_equal(M, np.round(M)):
+            # the geometry repeats every 2*pi of each joint (an integer joint map keeps D-H angles
+            # 2*pi apart): the candidates' 2*pi equivalents are one pose, checked once
+            key = np.round(np.mod(q, 2.0 * np.pi) * 1e9)
+            key[key == np.round(2.0 * np.pi * 1e9)] = 0.0
+            _, first, back = np.unique(key, axis=0, return_index=True, return_inverse=True)
+            if len(first) < n:
+                one = self.check_configs(q[first], refine_below)
+                back = back.reshape(-1)
+                return ConfigCheck(ok=one.ok[back], min_dist=one.min_dist[back], pair=one.pair[back])
         c = self.clearance
         if refine_below is not None and refine_below > c:
             D = distances(self, q, refine_below).d
