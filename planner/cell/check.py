@@ -46,6 +46,9 @@ CA_TOL_M = 5e-4
 MAX_CA_STEPS = 4000
 #: pairs whose broad-phase bound is below the clearance plus this (m) get coal's exact distance
 REFINE_BAND_M = 0.05
+#: exact samples of each move checked first (:func:`check_motions`): a move with one within the
+#: clearance is refused at once, the advancement only has to prove the others
+REFUTE_SAMPLES = 7
 
 
 def segment_distances(p1, q1, p2, q2) -> np.ndarray:
@@ -193,6 +196,21 @@ def check_motions(cell, qa: np.ndarray, qb: np.ndarray, max_steps: int = MAX_CA_
     min_bound = np.full(E, np.inf)
     active = np.arange(E)
     steps = 0
+    # refute first: a few exact samples of every move in one batch; a move with a sample within
+    # the clearance is refused there without advancing to it (advancement then only proves)
+    if E and len(cell.pairs):
+        u = np.arange(1, REFUTE_SAMPLES + 1) / (REFUTE_SAMPLES + 1)
+        Dr = distances(cell, (qa[:, None] + u[None, :, None] * dq[:, None]).reshape(-1, 6), c).d
+        Dr = Dr.reshape(E, len(u), -1)
+        close = Dr.min(axis=2) < c                                     # (E, samples): exact below c
+        bad = close.any(axis=1)
+        if bad.any():
+            e = np.flatnonzero(bad)
+            j = np.argmax(close[e], axis=1)                              # the first close sample
+            k = np.argmin(Dr[e, j], axis=1)
+            s_hit[e], pair[e], dist[e] = u[j], k, Dr[e, j, k]
+            min_bound[e] = Dr[e, j, k]
+            active = np.flatnonzero(~bad)
     while active.size and steps < max_steps:
         steps += 1
         # coal refines only the pairs whose bound would stop the step short of the move's end

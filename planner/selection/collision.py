@@ -152,6 +152,7 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
     penal = {i: clearance_penalty(profile, d, cell.clearance)[:, None] for i, d in node_dist.items()} \
         if profile.clearance > 0 else {}
     paths: dict[tuple[int, int], np.ndarray | None] = {}
+    line_verdict: dict[tuple[int, int], tuple] = {}     # (move, start candidate) -> a linear move's verdict
 
     def q_of(i: int, k: int) -> np.ndarray:
         return start.q[0] if i < 0 else cands.rungs[i].q[k]
@@ -215,16 +216,20 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
         for i, b, a in todo:
             if i not in segments:
                 continue
-            Q = movl_path(i, a)
-            if Q is None:       # the linear move's own term refuses it (inf): nothing to prove
-                proven.setdefault(i, {})[(b, a)] = np.inf
-                continue
-            res = check_path(cell, Q)
-            ok = bool(res.ok.all())
-            bad = int(np.argmin(res.ok)) if not ok else 0
-            _record(cell, refused, proven, i, b, a, ok, int(res.pair[bad]), float(res.dist[bad]),
-                    (bad + (0.0 if np.isnan(res.s[bad]) else float(res.s[bad]))) / max(len(Q) - 1, 1),
-                    float(res.min_bound.min()))
+            # a linear move's joint path depends on its start only: one check serves every end
+            key = (i, a)
+            if key not in line_verdict:
+                Q = movl_path(i, a)
+                if Q is None:   # the linear move's own term refuses it (inf): nothing to prove
+                    line_verdict[key] = (True, -1, np.nan, np.nan, np.inf)
+                else:
+                    res = check_path(cell, Q)
+                    ok = bool(res.ok.all())
+                    bad = int(np.argmin(res.ok)) if not ok else 0
+                    line_verdict[key] = (ok, int(res.pair[bad]), float(res.dist[bad]),
+                                         (bad + (0.0 if np.isnan(res.s[bad]) else float(res.s[bad]))) / max(len(Q) - 1, 1),
+                                         float(res.min_bound.min()))
+            _record(cell, refused, proven, i, b, a, *line_verdict[key])
 
     sel = None
     for rnd in range(MAX_ROUNDS):

@@ -304,3 +304,48 @@ def test_the_return_home_is_proven_too():
     assert check_motions(rep.cell, rep.selection.q[-1][None], rep.q_start[None]).ok[0]
     assert first_hit(rep.cell, p.trajectory.q) is None
     assert p.trajectory.moves[-1] == "return home"
+
+
+def test_a_linear_approach_through_a_plate_is_refused():
+    """The first waypoint approached sideways on a 60 mm line (approach_axis [0, 1, 0] of the
+    TCP: a MOVL the tool sweeps across): a 2 mm plate half way along the line, only as wide as
+    the tool, is 19 mm from the tool at both ends of the line but in its way between them: every
+    configuration's linear move crosses it (infeasible at the target, naming the plate); the
+    same plate 30 mm past the approach point is no obstacle."""
+    from kinematics.transforms import matrix_to_rpy
+    wp0 = PAPER["waypoints"][0]
+    T = parse_job(PAPER).waypoints[0]
+    R = T.rotation()
+    target = np.array(wp0["xyz_mm"], dtype=float)
+    side = R @ [0.0, 1.0, 0.0]                          # the TCP's y in the work frame
+    centre = target + 30.0 * side - 5.0 * R[:, 2]       # half way, 5 mm back from the TCP along the tool
+    plate = {"name": "plate", "shape": "box", "size_mm": [2, 10, 8], "xyz_mm": list(centre),
+             "rpy_deg": list(np.degrees(matrix_to_rpy(np.column_stack([side, np.cross(R[:, 2], side), R[:, 2]]))))}
+    wps = [{**wp0, "approach_mm": 60, "approach_axis": [0, 1, 0]}]
+    base = {**PAPER, "waypoints": wps, "self_collision": False, "clearance_mm": 2.0}
+    rep = pipeline.run_selection(parse_job({**base, "obstacles": [plate]}))
+    assert rep.selection.status == "infeasible"
+    assert "no collision-free move reaches it" in rep.selection.failed[0][1] and "plate" in rep.selection.failed[0][1]
+    beyond = {**plate, "xyz_mm": list(centre + 60.0 * side)}       # 30 mm past the approach point
+    assert pipeline.run_selection(parse_job({**base, "obstacles": [beyond]})).selection.status == "ok"
+
+
+def test_the_soft_clearance_term_prefers_room(free):
+    """A ball 40 mm behind the elbow of the free optimum's first configuration: clear (the
+    10 mm clearance holds), so the plain profile keeps that configuration; a profile with a
+    clearance weight moves away from it, and its breakdown's clearance term equals the penalty
+    of the chosen candidates' distances, computed here from the distances alone."""
+    from planner.selection.costs import clearance_penalty
+    from planner.selection.weights import get_profile
+    F = urdf_link_frames(free.robot, free.selection.q[:1])[0]
+    ball = {"name": "ball", "shape": "sphere", "radius_mm": 20, "xyz_mm": list(F[3, :3, 3] * 1000.0 + [-(60 + 20 + 40), 0, 0])}
+    plain = pipeline.run_selection(with_cell([ball], self_collision=False))
+    assert np.allclose(plain.selection.q[0], free.selection.q[0])
+    weights = {"roomy": {"base": "paper", "clearance": 50.0, "clearance_threshold_mm": 200.0}}
+    rep = pipeline.run_selection(with_cell([ball], self_collision=False, weights=weights, profile="roomy"))
+    sel = rep.selection
+    assert sel.status == "ok" and not np.allclose(sel.q[0], free.selection.q[0])
+    d = rep.cell.check_configs(sel.q, refine_below=np.inf).min_dist
+    prof = get_profile("roomy", weights)
+    assert sel.breakdown["clearance"] == pytest.approx(float(clearance_penalty(prof, d, rep.cell.clearance).sum()), rel=1e-9)
+    assert d[0] > plain.cell.check_configs(plain.selection.q[:1], refine_below=np.inf).min_dist[0]
