@@ -392,6 +392,19 @@ class Obstacle(_Model):
 MAX_OBSTACLES = 1000
 
 
+def obstacle_name_problems(obstacles) -> list[tuple[str, str]]:
+    """(location, message) for each obstacle whose name an earlier one has (names are unique:
+    every message about an obstacle names it)."""
+    seen: dict[str, int] = {}
+    errs = []
+    for k, ob in enumerate(obstacles):
+        if ob.name in seen:
+            errs.append((f"obstacles[{k}].name", f"{ob.name!r} is also the name of obstacles[{seen[ob.name]}] "
+                                                 f"(names are unique: messages name the obstacle)"))
+        seen.setdefault(ob.name, k)
+    return errs
+
+
 class Limits(_Model):
     max_waypoints: Int = Field(MAX_WAYPOINTS, gt=0)
 
@@ -450,12 +463,9 @@ class Job(_Model):
 
     @model_validator(mode="after")
     def _unique_obstacles(self):
-        seen: dict[str, int] = {}
-        for k, ob in enumerate(self.obstacles):
-            if ob.name in seen:
-                raise ValueError(f"obstacles[{k}].name: {ob.name!r} is also the name of obstacles[{seen[ob.name]}] "
-                                 f"(names are unique: messages name the obstacle)")
-            seen[ob.name] = k
+        errs = obstacle_name_problems(self.obstacles)
+        if errs:
+            raise ValueError(f"{errs[0][0]}: {errs[0][1]}")
         return self
 
 

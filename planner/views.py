@@ -183,15 +183,9 @@ def _cell_job(obstacles=None, work_frame: dict | None = None, tool: dict | None 
     from types import SimpleNamespace
 
     from .errors import JobError
-    from .job import Job, Pose, Tool, _mesh_problems
+    from .job import Job, Pose, Tool, _mesh_problems, obstacle_name_problems
     obs = list(obstacles or [])
-    seen: dict[str, int] = {}
-    errs = []
-    for k, ob in enumerate(obs):
-        if ob.name in seen:
-            errs.append((f"obstacles[{k}].name", f"{ob.name!r} is also the name of obstacles[{seen[ob.name]}] "
-                                                 f"(names are unique: messages name the obstacle)"))
-        seen.setdefault(ob.name, k)
+    errs = obstacle_name_problems(obs)
     job = SimpleNamespace(obstacles=obs, self_collision=self_collision,
                           clearance_mm=Job.model_fields["clearance_mm"].default if clearance_mm is None else clearance_mm,
                           work_frame=_validated(Pose, work_frame or {}, "work_frame"),
@@ -215,8 +209,9 @@ def request_cell(robot, **fields):
 
 def collision_marks(cell, joints_deg) -> list[dict | None]:
     """Per configuration of ``joints_deg`` (N, 6) (controller joints, degrees): None when every
-    pair of ``cell`` keeps the clearance, else ``{"hits": [a, b], "distance_mm": d}``: the closest
-    pair (names as in plan.json's ``cell``) and its distance (exact below the clearance; 0 or less when they overlap), by :meth:`planner.cell.Cell.check_configs`."""
+    pair of ``cell`` keeps the clearance, else ``{"hits": [a, b], "distance_mm": d}``: a pair
+    proven within the clearance (names as in plan.json's ``cell``) and its exact distance
+    (negative when they overlap), by :meth:`planner.cell.Cell.check_configs`."""
     q = np.radians(np.asarray(joints_deg, dtype=float).reshape(-1, 6))
     if not len(q):
         return []
