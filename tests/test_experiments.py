@@ -96,7 +96,7 @@ def test_every_experiment_script_is_exercised():
     scripts = {p.name for p in EXP.glob("*.py")} - {"paper_data.py", "serving.py"}   # modules, not scripts
     tested = {"reproduce_paper.py", "bench_kinematics.py", "compare_weights.py", "bench_select.py", "bench_timing.py",
               "bench_plan.py", "bench_service.py", "screenshots.py", "bench_mcap.py",
-              "bench_linear.py", "import_graph.py", "paper_b80.py", "roundtrip_general.py"}
+              "bench_linear.py", "import_graph.py", "paper_b80.py", "roundtrip_general.py", "bench_collision.py"}
     assert scripts <= tested, f"untested experiment scripts: {sorted(scripts - tested)}"
 
 
