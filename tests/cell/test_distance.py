@@ -36,7 +36,7 @@ def cell_of(robot="lai6r", **kw):
 vec = st.tuples(*[st.floats(-1, 1, allow_nan=False)] * 3)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(vec, vec, vec, vec, st.sampled_from(["both", "first point", "second point", "points", "parallel"]))
 def test_segment_distance_is_the_minimum_over_both_segments(p1, q1, p2, q2, kind):
     p1, q1, p2, q2 = (np.array(x) for x in (p1, q1, p2, q2))

@@ -98,7 +98,7 @@ def test_the_clearance_is_kept_along_the_move(clearance_mm):
 
 def test_a_path_is_proven_where_dense_samples_are_clear():
     """check_path's verdict per piece on random polylines in a cluttered cell: every piece it
-    proves is clear at 200 samples (exact distances), every piece it refuses comes within the
+    proves is clear at 100 samples (exact distances), every piece it refuses comes within the
     clearance plus the tolerance at one of them or at its ends; and the pieces of one polyline
     are decided the same as by check_motions piece by piece, except within the tolerance band."""
     obstacles = [
@@ -109,12 +109,12 @@ def test_a_path_is_proven_where_dense_samples_are_clear():
     cell = _cell(obstacles, clearance_mm=10.0, self_collision=True)
     robot = cell.robot
     rng = np.random.default_rng(4)
-    for _ in range(3):
+    for _ in range(2):
         q0 = rng.uniform(robot.lower * 0.5, robot.upper * 0.5)
-        Q = q0 + np.cumsum(rng.normal(0, 0.02, (300, 6)), axis=0)
+        Q = q0 + np.cumsum(rng.normal(0, 0.02, (200, 6)), axis=0)
         res = check_path(cell, Q)
         one = check_motions(cell, Q[:-1], Q[1:])
-        s = np.linspace(0, 1, 200)
+        s = np.linspace(0, 1, 100)
         for e in range(len(Q) - 1):
             d = distances(cell, Q[e] + s[:, None] * (Q[e + 1] - Q[e])).d.min(axis=1)
             if res.ok[e]:

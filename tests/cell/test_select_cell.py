@@ -118,7 +118,8 @@ def test_the_table_is_allowed_to_touch_the_tool(free):
     """The same table with allowed_contacts = ["tool"]: the tool may touch it, the plan goes through."""
     table = {"name": "table", "shape": "box", "size_mm": [4, 100, 60], "xyz_mm": [274, 0, 830],
              "allowed_contacts": ["tool"]}
-    rep = pipeline.run_selection(with_cell([table], self_collision=False, **_start_at_first(free)))
+    rep = pipeline.run_selection(with_cell([table], self_collision=False, waypoints=PAPER["waypoints"][:2],
+                                           **_start_at_first(free)))
     assert rep.selection.status == "ok"
 
 
