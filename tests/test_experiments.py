@@ -4,6 +4,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+#: every check here runs a script end to end: the slow step (`pytest -m slow`, pyproject.toml)
+pytestmark = pytest.mark.slow
+
 
 EXP = Path(__file__).resolve().parent.parent / "experiments"
 

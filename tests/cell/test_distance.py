@@ -97,10 +97,10 @@ def test_every_pair_distance_equals_coal_placed_by_pinocchio(name):
 
 
 def test_home_pose_distances_by_hand():
-    """lai6r at home: the TCP at (574, 0, 975.5) mm, the tool (a 100 mm cylinder of radius 15,
-    flange at x = 474 mm... here the tool is 10 mm) along +x; a ball of radius 50 centred 200 mm
-    ahead of the TCP: the tool's end face is 150 mm from it; the last capsule (link5, radius 40)
-    ends its cap at the flange face x = 564 mm: 160 mm."""
+    """lai6r at home with its 10 mm tool: the TCP at (574, 0, 975.5) mm, the tool (a cylinder of
+    radius 10 from the flange at x = 564 mm) along +x; a ball of radius 50 centred 200 mm ahead of
+    the TCP: the tool's end face is 150 mm from it; the last capsule (link5, radius 40) ends its
+    cap at the flange face x = 564 mm: 160 mm; the forearm by the point-to-segment formula."""
     job = parse_job({"robot": "lai6r", "tool": {"length_mm": 10}, "waypoints": [{"xyz_mm": [400, 0, 500], "rpy_deg": [0, 180, 0]}],
                      "obstacles": [{"name": "ball", "shape": "sphere", "radius_mm": 50, "xyz_mm": [774, 0, 975.5],
                                     "frame": "base"}]})
@@ -109,8 +109,8 @@ def test_home_pose_distances_by_hand():
     got = {cell.pair_names(p): D[p] for p in range(len(cell.pairs))}
     assert got[("tool", "ball")] == pytest.approx(0.150, abs=1e-9)
     assert got[("link5", "ball")] == pytest.approx(0.160, abs=1e-9)
-    # the forearm (J3 at (0, 0, 855.5) -> wrist (494, 0, 975.5)... lai6r's J3 is 120 mm out): its
-    # distance is the point-segment distance of the ball's centre minus both radii
+    # the forearm (link3: J3 at (0, 0, 855.5) -> the wrist at (494, 0, 975.5), radius 45): the
+    # point-segment distance of the ball's centre minus both radii
     from kinematics.pinocchio_model import urdf_link_frames
     F = urdf_link_frames(cell.robot, np.zeros((1, 6)))[0]
     a, b = F[3, :3, 3], F[4, :3, 3]
