@@ -15,9 +15,10 @@ bound: a configuration is in collision exactly when some pair is closer than the
 of coal's own continuous collision and of FCL's ``conservativeAdvancement``). Along a straight
 joint-space move ``q(s) = qa + s (qb - qa)``, ``s`` in [0, 1], no point of a shape moves farther
 than ``m = sum_j R_jk |dtheta_j|``: the velocity of a point is ``sum_j dtheta_j z_j x (p - o_j)``
-and ``|p - o_j| <= R_jk``, a bound of the distance from joint j's axis of any point of shape k
-valid at every configuration (the lengths of the links between, by the triangle inequality,
-plus the shape's own extent: :func:`motion_radii`). So if a pair is at distance ``d`` at ``s``,
+and ``|p - o_j| <= R_jk``, a bound of the distance of any point of shape k from joint j's
+origin ``o_j`` (on its axis) valid at every configuration (the lengths of the links between, by
+the triangle inequality, plus the shape's own extent: ``Cell.motion_radius``). So if a pair is
+at distance ``d`` at ``s``,
 it stays at least the clearance ``c`` apart on ``[s, s + (d - c) / m]``, and the check advances
 by the smallest such step over the pairs. For a link and a fixed obstacle ``m`` is the link's
 bound over every joint that moves it; for two links only the joints between them count (the
@@ -25,12 +26,16 @@ joints before both move the two rigidly together), with the farther link's radii
 pair comes within ``c + CA_TOL_M`` (so a move that passes within 0.5 mm above the clearance may
 be refused; none that comes closer than the clearance passes), and refuses a move it has not
 proven after :data:`MAX_CA_STEPS` steps. No sample spacing is involved: a plate of any
-thickness between two configurations is found (tests/cell/test_motion.py).
+thickness between two configurations is found (tests/cell/test_motion.py). Before advancing,
+:data:`REFUTE_SAMPLES` exact samples of every move are checked in one batch: a move with one
+within the clearance is refused there at once (a sample decides a refusal, never a proof).
 
 A sampled path (the IK samples of a linear move, the samples of the timed trajectory) is
-checked as the polyline through its samples, piece by piece, with the same bound; how far the
-controller's path departs from that polyline between two samples is the interpolation's own
-error (below 1e-6 rad for the trajectory's 4 ms samples, ``planner.timing.verify``).
+checked as the polyline through its samples, with the same bound, span by span
+(:func:`check_path`). How far the controller's path departs from that polyline between two
+samples is the interpolation's own error, not covered here: a joint at acceleration ``a``
+leaves the chord between samples ``dt`` apart by at most ``a dt^2 / 8`` (6e-6 rad at 3 rad/s^2
+and 4 ms; a MOVL's IK samples are 1 mm / 0.5 deg apart on the line).
 """
 
 from __future__ import annotations
