@@ -184,10 +184,10 @@ def linear_paths(rep: SelectionReport, feeds_mm_s: dict) -> dict:
     out = {}
     for i, seg in rep.segments.items():
         q_prev = rep.q_start if i == 0 else sel.q[i - 1]
-        k = seg.path_for(q_prev, int(rep.candidates.rungs[i].branch[sel.index[i]]))
-        if k is None:                  # the selection only takes moves whose path exists
+        followed = seg.path_from(q_prev, int(rep.candidates.rungs[i].branch[sel.index[i]]))
+        if followed is None:           # the selection only takes moves whose path exists
             raise RuntimeError(f"waypoints[{i}]: no followed path starts at the selected configuration")
-        Q = seg.paths[k] + (q_prev - seg.paths[k, 0])
+        k, Q = followed
         Q[-1] = sel.q[i]               # the selection's own end (it arrives to 1e-6 rad, movl.ARRIVE_TOL_RAD)
         T0 = kinematics.fk(rep.robot, rep.q_start) if i == 0 else rep.T_base_tcp[i - 1]
         out[i] = LinePath(T0=T0, T1=rep.T_base_tcp[i], q=Q, branch=k, feed=feeds_mm_s[i] / 1000.0, waypoint=i)

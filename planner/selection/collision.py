@@ -151,7 +151,6 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
     start = start_side(robot, q_start)
     penal = {i: clearance_penalty(profile, d, cell.clearance)[:, None] for i, d in node_dist.items()} \
         if profile.clearance > 0 else {}
-    paths: dict[tuple[int, int], np.ndarray | None] = {}
     line_verdict: dict[tuple[int, int], tuple] = {}     # (move, start candidate) -> a linear move's verdict
 
     def q_of(i: int, k: int) -> np.ndarray:
@@ -159,14 +158,9 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
 
     def movl_path(i: int, a: int) -> np.ndarray | None:
         """The joint path of linear move i from candidate a of rung i - 1 (its IK samples)."""
-        key = (i, a)
-        if key not in paths:
-            seg = segments[i]
-            qa = q_of(i - 1, a)
-            br = start.branch[0] if i == 0 else cands.rungs[i - 1].branch[a]
-            k = seg.path_for(qa, int(br))
-            paths[key] = None if k is None else seg.paths[k] + (qa - seg.paths[k, 0])
-        return paths[key]
+        br = start.branch[0] if i == 0 else cands.rungs[i - 1].branch[a]
+        followed = segments[i].path_from(q_of(i - 1, a), int(br))
+        return None if followed is None else followed[1]
 
     last = len(cands.rungs) - 1
     no_return: dict[int, tuple] = {}           # last candidate -> what its return home hits

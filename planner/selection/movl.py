@@ -106,6 +106,14 @@ class Segment:
         return int(hit[0]) if hit.size else None
 
 
+    def path_from(self, q_start: np.ndarray, branch: int) -> tuple[int, np.ndarray] | None:
+        """The joint path a move from joints ``q_start`` (of IK branch or label ``branch``)
+        follows (:meth:`path_for`) and that path shifted to start exactly at ``q_start`` (its
+        2*pi equivalent): ``(k, (S, 6))``, or None when no path starts there."""
+        k = self.path_for(q_start, branch)
+        return None if k is None else (k, self.paths[k] + (q_start - self.paths[k, 0]))
+
+
 def _track(q: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solutions of successive samples joined into continuous paths: ``q`` (S, K, 6) and
     ``valid`` (S, K) reordered so that slot k of sample s+1 is the solution nearest to slot k
@@ -189,11 +197,10 @@ def edge_matrix(robot, seg: Segment, q_prev: np.ndarray, br_prev: np.ndarray, q_
     lo, hi = robot.lower - 1e-9, robot.upper + 1e-9
     s_mm = np.linspace(0.0, seg.length_mm, seg.paths.shape[1])
     for a in range(Ka):
-        kk = seg.path_for(q_prev[a], int(br_prev[a]))
-        if kk is None or not seg.ok[kk]:
+        followed = seg.path_from(q_prev[a], int(br_prev[a]))
+        if followed is None or not seg.ok[followed[0]]:
             continue
-        k = kk
-        path = seg.paths[k] + (q_prev[a] - seg.paths[k, 0])   # 2*pi-consistent with the start candidate
+        k, path = followed
         outside = (path < lo) | (path > hi)
         if outside.any():
             if report is not None:
