@@ -70,15 +70,16 @@ URDF_FRAME_NAMES = ("base_link", "link1", "link2", "link3", "link4", "link5", "l
 URDF_FRAME_PARENTS = ("base", "base_link", "link1", "link2", "link3", "link4", "link5", "link6")
 
 
-def urdf_link_frames(robot, q) -> np.ndarray:
+def urdf_link_frames(robot, q, placements=None) -> np.ndarray:
     """Base-frame poses of the URDF's links for controller joints ``q`` (M, 6): (M, 8, 4, 4) in
     :data:`URDF_FRAME_NAMES` order (``base_link`` is the base itself). Link i is its joint's
     frame: the parent link times the joint placement times ``Rz((M q)_i)``; numpy only, the same
-    chain as :func:`urdf` (tests check it against pinocchio's model of that URDF)."""
+    chain as :func:`urdf` (tests check it against pinocchio's model of that URDF).
+    ``placements``: :func:`joint_placements` of the chain, when the caller keeps them (many calls)."""
     chain = chain_of(robot)
     q = np.atleast_2d(np.asarray(q, dtype=np.float64))
     n = len(q)
-    placements, T_last_tcp = joint_placements(chain)
+    placements, T_last_tcp = joint_placements(chain) if placements is None else placements
     qv = q @ chain.joint_map.T
     out = np.empty((n, 8, 4, 4))
     out[:, 0] = np.eye(4)

@@ -114,8 +114,8 @@ class Cell:
         self._shape_T = np.array([s.T for s in shapes]).reshape(-1, 4, 4)
         self._coal: tuple | None = None    # coal's request, result and the obstacles' transforms, on first use
         # motion radii: joint j (0-based) moves the shapes on frames >= j + 1
-        placements, _ = joint_placements(robot.chain)
-        self._placements = np.array(placements)
+        self._placements = joint_placements(robot.chain)
+        placements = self._placements[0]
         hop = np.array([np.linalg.norm(P[:3, 3]) for P in placements])      # frame m -> m + 1 origin
         ext = np.maximum(np.linalg.norm(self.p0, axis=1), np.linalg.norm(self.p1, axis=1)) + self.radius[:self.R]
         mr = np.zeros((6, self.R))
@@ -158,21 +158,10 @@ class Cell:
 
     def link_frames(self, q: np.ndarray) -> np.ndarray:
         """Base-frame poses of ``base_link``, ``link1``..``link6`` at controller joints ``q`` (N, 6):
-        (N, 7, 4, 4), the chain of :func:`kinematics.pinocchio_model.urdf_link_frames` (the tests
-        compare them) with its placements computed once."""
-        n = len(q)
-        qv = q @ self.robot.chain.joint_map.T
-        c, s_ = np.cos(qv), np.sin(qv)
-        out = np.empty((n, 7, 4, 4))
-        out[:, 0] = np.eye(4)
-        Rz = np.zeros((n, 4, 4))
-        Rz[:, 2, 2] = Rz[:, 3, 3] = 1.0
-        T = np.broadcast_to(np.eye(4), (n, 4, 4))
-        for i in range(6):
-            Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1] = c[:, i], -s_[:, i], s_[:, i], c[:, i]
-            T = (T @ self._placements[i]) @ Rz
-            out[:, i + 1] = T
-        return out
+        (N, 7, 4, 4): :func:`kinematics.pinocchio_model.urdf_link_frames` with the placements
+        computed once."""
+        from kinematics.pinocchio_model import urdf_link_frames
+        return urdf_link_frames(self.robot, q, self._placements)[:, :7]
 
     def pair_names(self, p: int) -> tuple[str, str]:
         a, b = self.pairs[p]

@@ -85,13 +85,11 @@ def segment_distances(p1, q1, p2, q2) -> np.ndarray:
 
 @dataclass
 class Distances:
-    """Pair distances at N configurations: ``d`` (N, P) m (exact below ``refined_below``, a
-    lower bound above it; a number or (N, P)) and the link frames used (N, 7, 4, 4:
-    ``base_link``..``link6``)."""
+    """Pair distances at N configurations: ``d`` (N, P) m (exact below the threshold the caller
+    gave, a lower bound above it) and the link frames used (N, 7, 4, 4: ``base_link``..``link6``)."""
 
     d: np.ndarray
     frames: np.ndarray
-    refined_below: float | np.ndarray
 
 
 def distances(cell, q: np.ndarray, refine_below=None, *, exact: bool = True) -> Distances:
@@ -146,7 +144,7 @@ def distances(cell, q: np.ndarray, refine_below=None, *, exact: bool = True) -> 
         rows = cols = np.zeros(0, dtype=np.intp)
     if len(rows):
         d[rows, cols] = cell.exact_distances(Fs, rows, cols)
-    return Distances(d=d, frames=F, refined_below=thr)
+    return Distances(d=d, frames=F)
 
 
 @dataclass
