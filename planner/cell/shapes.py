@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -88,11 +89,20 @@ class Shape:
 def load_mesh(path: Path, scale: float):
     """``(coal BVH model, vertices (V, 3) in metres)`` of a mesh file (STL, OBJ, DAE, ... :
     whatever coal's assimp reads). Raises ``ValueError`` naming the file when it cannot be read
-    or has no triangles."""
-    import coal
+    or has no triangles. A plan reads each mesh several times (the job's check, the shape's
+    bounds, its box, coal's geometry): the file is read once per version (its path, size and
+    modification time), the callers only read the result."""
     p = Path(path)
     if not p.is_file():
         raise ValueError(f"mesh file {str(p)!r} does not exist")
+    st = p.stat()
+    return _read_mesh(str(p), float(scale), st.st_size, st.st_mtime_ns)
+
+
+@lru_cache(maxsize=64)
+def _read_mesh(path: str, scale: float, _size: int, _mtime_ns: int):
+    import coal
+    p = Path(path)
     try:
         model = coal.MeshLoader().load(str(p), np.full(3, float(scale)))
     except Exception as exc:      # coal raises a plain RuntimeError / ValueError from assimp
@@ -103,6 +113,7 @@ def load_mesh(path: Path, scale: float):
     verts = np.array(model.vertices(), dtype=float).reshape(-1, 3)
     if model.num_tris == 0 or len(verts) == 0:
         raise ValueError(f"mesh file {str(p)!r} has no triangles")
+    verts.setflags(write=False)           # shared by every caller of this version of the file
     return model, verts
 
 
