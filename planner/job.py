@@ -142,6 +142,18 @@ class Noa(_Model):
         return np.column_stack([self.n, self.o, self.a]).astype(float)
 
 
+def orientation_problem(rpy_deg, quat_wxyz) -> str | None:
+    """What is wrong with an optional orientation given as ``rpy_deg`` or ``quat_wxyz`` (both
+    given, or not a unit quaternion), or None."""
+    if rpy_deg is not None and quat_wxyz is not None:
+        return "give at most one of rpy_deg, quat_wxyz"
+    if quat_wxyz is not None:
+        nq = float(np.linalg.norm(quat_wxyz))
+        if abs(nq - 1.0) > ORTHO_TOL:
+            return f"quat_wxyz is not a unit quaternion (norm {nq:.9g})"
+    return None
+
+
 class Pose(_Model):
     """A frame given as position (mm) and orientation (one of rpy_deg, quat_wxyz; default identity)."""
 
@@ -151,12 +163,9 @@ class Pose(_Model):
 
     @model_validator(mode="after")
     def _one_orientation(self):
-        if self.rpy_deg is not None and self.quat_wxyz is not None:
-            raise ValueError("give at most one of rpy_deg, quat_wxyz")
-        if self.quat_wxyz is not None:
-            nq = float(np.linalg.norm(self.quat_wxyz))
-            if abs(nq - 1.0) > ORTHO_TOL:
-                raise ValueError(f"quat_wxyz is not a unit quaternion (norm {nq:.9g})")
+        why = orientation_problem(self.rpy_deg, self.quat_wxyz)
+        if why:
+            raise ValueError(why)
         return self
 
     def matrix(self) -> np.ndarray:
@@ -375,12 +384,9 @@ class Obstacle(_Model):
             for k, v in enumerate(self.size_mm):
                 if not v > 0:
                     raise ValueError(f"{self.name!r}: size_mm[{k}]: expected > 0 mm, got {show(v)}")
-        if self.rpy_deg is not None and self.quat_wxyz is not None:
-            raise ValueError(f"{self.name!r}: give at most one of rpy_deg, quat_wxyz")
-        if self.quat_wxyz is not None:
-            nq = float(np.linalg.norm(self.quat_wxyz))
-            if abs(nq - 1.0) > ORTHO_TOL:
-                raise ValueError(f"{self.name!r}: quat_wxyz is not a unit quaternion (norm {nq:.9g})")
+        why = orientation_problem(self.rpy_deg, self.quat_wxyz)
+        if why:
+            raise ValueError(f"{self.name!r}: {why}")
         return self
 
     def matrix(self) -> np.ndarray:
