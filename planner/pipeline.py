@@ -38,18 +38,20 @@ def _check_movl(job: Job, has_rot: np.ndarray) -> None:
         raise JobError(errs)
 
 
-def run_selection(job: Job, profile: str | Profile | None = None) -> SelectionReport:
+def run_selection(job: Job, profile: str | Profile | None = None, dt: float | None = None) -> SelectionReport:
     """Targets, candidates and the optimal configuration sequence of a job, its approach and
     retract moves expanded into waypoints first (:func:`planner.approach.expand`; the report's
     ``job`` is the expanded one, ``source_job`` the user's). What the stages say of an expanded
-    waypoint (errors, failures, warnings) names the user's: ``waypoints[2] (approach of 'pick')``."""
+    waypoint (errors, failures, warnings) names the user's: ``waypoints[2] (approach of 'pick')``.
+    ``dt``: the control period the plan is timed at (default 4 ms), which the ``cycle-time``
+    profile's move durations are whole multiples of."""
     from .approach import Restater, expand, restated
     expanded, origin = expand(job)
     if expanded is job:
-        return _run_selection(job, profile)
+        return _run_selection(job, profile, dt)
     say = Restater(job, expanded, origin)
     with restated(say):
-        rep = _run_selection(expanded, profile)
+        rep = _run_selection(expanded, profile, dt)
     sel = rep.selection
     sel.failed = [(i, say.text(r)) for i, r in sel.failed]
     sel.warnings = [say.text(w) for w in sel.warnings]
@@ -57,7 +59,7 @@ def run_selection(job: Job, profile: str | Profile | None = None) -> SelectionRe
     return rep
 
 
-def _run_selection(job: Job, profile: str | Profile | None = None) -> SelectionReport:
+def _run_selection(job: Job, profile: str | Profile | None = None, dt: float | None = None) -> SelectionReport:
     robot = resolve_robot(job)
     prof = profile if isinstance(profile, Profile) else get_profile(profile or job.profile or DEFAULT_PROFILE, job.weights)
     q_start = start_joints(job, robot)
@@ -89,13 +91,17 @@ def _run_selection(job: Job, profile: str | Profile | None = None) -> SelectionR
         return movl.edge_matrix(robot, seg, prev.q, prev.branch, rung.q, rung.branch, prof.joint_weights,
                                 prof.motion, rep)
 
+    edge_extra = extra if segments else None
+    if prof.cycle_time > 0 and not cands.failed:
+        from .selection.cycle_time import cycle_time_term
+        edge_extra = cycle_time_term(job, robot, prof, q_start, T, fj, segments, dt, edge_extra)
     if cell is not None and cell_report is not None and node_dist is not None:
         from .selection.collision import select_in_cell
-        sel = select_in_cell(job, robot, cell, cands, prof, q_start, fj, segments, extra if segments else None,
+        sel = select_in_cell(job, robot, cell, cands, prof, q_start, fj, segments, edge_extra,
                              node_dist, cell_report, home=q_start if job.return_home is not None else None)
         sel.warnings = list(cell_report.notes) + list(sel.warnings)
     else:
-        sel = select(robot, cands, prof, q_start, fj, edge_extra=extra if segments else None)
+        sel = select(robot, cands, prof, q_start, fj, edge_extra=edge_extra)
     sel.warnings = unit_warnings(job) + list(sel.warnings)
     if sel.status == "infeasible" and not (cell_report is not None and cell_report.refused.get(sel.failed[0][0])):
         i = sel.failed[0][0]
@@ -301,7 +307,7 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
     created_ns = time.time_ns()
     stage("select")
     t0 = time.perf_counter()
-    rep = run_selection(job, profile)
+    rep = run_selection(job, profile, dt)
     stages["select"] = time.perf_counter() - t0
     if rep.selection.status != "ok":
         raise JobError([("waypoints", "; ".join(r for _, r in rep.selection.failed))])

@@ -169,7 +169,9 @@ def select_in_cell(job, robot, cell, cands: Candidates, profile, q_start: np.nda
     def extra(i, prev, rung):
         out = {}
         m = movl_extra(i, prev, rung) if movl_extra is not None else None
-        if m is not None:
+        if isinstance(m, dict):        # named terms (the cycle-time profile's, planner/selection/cycle_time.py)
+            out.update(m)
+        elif m is not None:
             out["movl"] = m
         if i == last and no_return:
             col = np.zeros((len(rung.q), 1))

@@ -3,8 +3,10 @@
 A profile is data; the cost terms that read it are in :mod:`planner.selection.costs`. Motion is in
 (weighted) radians, time in seconds; every penalty is in the same unit as the profile's main
 term, so ``wrist = 2.0`` means "a waypoint at the wrist singularity costs as much as 2 rad of
-weighted motion". A job file adds its own profiles under ``[weights.NAME]``, optionally
-starting from a named one (``base = "paper"``) and overriding any field.
+weighted motion" (in the ``time`` and ``cycle-time`` profiles: seconds). A job file adds its own
+profiles under ``[weights.NAME]``, optionally starting from a named one (``base = "paper"``) and
+overriding any field. The ``cycle_time`` term needs the plan's control period and the linear
+moves' paths: the pipeline adds it (:mod:`planner.selection.cycle_time`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,10 @@ class Profile:
     joint_weights: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     #: weight of the move-time estimate max_j |dq_j| / (v_j * fj / 100) (s)
     time: float = 0.0
+    #: weight of each move's real duration (s): the rest-to-rest ruckig time of a MOVJ at its FJ
+    #: (whole control periods), the linear time law's of a MOVL, plus the return home
+    #: (planner/selection/cycle_time.py; the sum is the cycle with an exact stop at every waypoint)
+    cycle_time: float = 0.0
     #: wrist singularity: penalty * (1 - |sin theta5| / threshold)^2 below the threshold
     wrist: float = 0.0
     wrist_threshold_deg: float = 10.0
@@ -64,8 +70,8 @@ class Profile:
                      "clearance_threshold_mm"):
             if not getattr(self, name) > 0:
                 errs.append((f"{where}.{name}", f"expected > 0, got {getattr(self, name)!r}"))
-        if self.motion == 0 and self.time == 0:
-            errs.append((where, "needs motion > 0 or time > 0 (otherwise every path costs the same)"))
+        if self.motion == 0 and self.time == 0 and self.cycle_time == 0:
+            errs.append((where, "needs motion > 0, time > 0 or cycle_time > 0 (otherwise every path costs the same)"))
         if errs:
             raise JobError(errs)
         return self
@@ -82,6 +88,9 @@ PROFILES: dict[str, Profile] = {p.name: p for p in (
             shoulder=3.0, elbow=3.0, limit=2.0, config_change=1.0),
     Profile("time", "Move time: each MOVJ lasts about max_j |dq_j| / (v_j fj/100) (joint velocity limits)",
             motion=0.0, time=1.0),
+    Profile("cycle-time", "Cycle time: each move's real duration (ruckig rest to rest at its FJ, the linear time "
+                          "law for MOVL, the return home), summed exactly",
+            motion=0.0, cycle_time=1.0),
 )}
 
 _FIELDS = {f.name for f in fields(Profile)}

@@ -1,0 +1,260 @@
+"""Selection by the real cycle time: the ``cycle-time`` profile's edge cost is the duration of
+the move itself under the time law that will time it, not a proxy.
+
+For a joint move (MOVJ) from candidate ``a`` to candidate ``b`` at the move's FJ, the cost is
+the duration of the rest-to-rest ruckig move :func:`planner.timing.ptp.ruckig_segment` computes
+(phase-synchronised, stretched to whole control periods ``dt``); for a linear move (MOVL) it is
+the duration of the linear time law (:func:`planner.timing.linear.time_linear`) along the joint
+path that start candidate's branch follows (a linear move's joint path, hence its duration, is
+fixed by its start: :meth:`planner.selection.movl.Segment.path_from`; the end candidates it
+cannot reach are refused by the MOVL term already). With the job's ``[return_home]`` the move
+from each last candidate back to the start configuration (at ``min(fj, 100)``, as
+:func:`planner.pipeline.time_selection` times it) is added to the last move's cost, so the
+total is the whole program's. The DP (:func:`planner.selection.select.select`) then finds,
+exactly, the sequence whose summed durations is least.
+
+What it minimises is the **rest-to-rest** cycle: the sum of the moves' durations when every
+waypoint is an exact stop (PL 0). A job with PL > 0 blends through waypoints, and its planned
+trajectory (:func:`planner.pipeline.plan`) is shorter than that sum by what the blends save; the
+profile does not model the blends (their passing velocities depend on the neighbouring moves,
+which a move-by-move cost cannot see), so it is optimal for the stop-at-every-waypoint cycle
+and a close, not a proven, optimum of the blended one. ``experiments/compare_cycle_time.py``
+reports both.
+
+How the durations are computed (:func:`stop_duration_matrix`): ruckig's rest-to-rest duration
+with phase synchronisation is the largest of the joints' own time-optimal rest-to-rest times
+(the limiting joint's profile, the others scaled along the line), and a joint's time-optimal
+rest-to-rest time under velocity, acceleration and jerk limits (v, a, j) over a distance d has
+a closed form (:func:`joint_stop_times`). It matched ruckig's continuous duration to 1e-14 s on
+60,000 random moves of four robots at three feeds (tests/selection/test_cycle_time.py checks
+it on every run). The closed form fills the whole (Kb, Ka) matrix vectorised; the whole-period
+stretch ``ceil(T / dt - 1e-9)`` (:func:`planner.timing.ptp.ruckig_segment`) is then exact
+except for a move whose continuous duration lies within :data:`BOUNDARY_PERIODS` of a period
+boundary, which is timed by ruckig itself (:func:`_stop_durations`). ``method="ruckig"`` times
+every pair with ruckig (Ka x Kb calls per move): the reference, tested equal to the closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: a move whose continuous duration is within this many control periods of a period boundary is
+#: timed by ruckig itself (the closed form agrees with ruckig to ~1e-15 relative, ~1e-11 periods)
+BOUNDARY_PERIODS = 1e-6
+#: ruckig_segment's own rounding of the stretch to whole periods (planner/timing/ptp.py)
+_CEIL_SLACK = 1e-9
+METHODS = ("closed-form", "ruckig")
+
+
+def _limits(robot, fj: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from ..timing.limits import move_limits
+    lim = move_limits(robot, float(fj))
+    return lim.vel, lim.acc, lim.jerk
+
+
+def _stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
+    """Durations (N,) s of the rest-to-rest moves ``q_from[n] -> q_to[n]`` ((N, 6) rad each) at
+    joint feed ``fj`` (percent, a number or (N,)): exactly
+    ``ruckig_segment(q_from[n], 0, q_to[n], 0, move_limits(robot, fj[n]), dt).duration`` (the
+    continuous phase-synchronised duration stretched to ``ceil(T / dt - 1e-9)`` periods; a move
+    of zero length lasts ruckig's own 0), with one Ruckig object reused for every move.
+
+    The same signature and meaning as ``planner.timing.ptp.stop_durations`` (added elsewhere in
+    issue 17): the merge replaces this function with that import."""
+    from ruckig import InputParameter, Result, Ruckig, RuckigError, Synchronization, Trajectory
+
+    from ..errors import TimingError
+    qa = np.atleast_2d(np.asarray(q_from, dtype=float))
+    qb = np.atleast_2d(np.asarray(q_to, dtype=float))
+    qa, qb = np.broadcast_arrays(qa, qb)
+    fjs = np.broadcast_to(np.asarray(fj, dtype=float), (len(qa),))
+    otg, inp, traj = Ruckig(6), InputParameter(6), Trajectory(6)
+    inp.current_velocity = inp.current_acceleration = [0.0] * 6
+    inp.target_velocity = inp.target_acceleration = [0.0] * 6
+    inp.synchronization = Synchronization.Phase       # continuous duration: ruckig's default
+    out = np.empty(len(qa))
+    fj_now = None
+    ok = (Result.Working, Result.Finished)
+    for n, (a, b) in enumerate(zip(qa.tolist(), qb.tolist())):
+        if fjs[n] != fj_now:
+            fj_now = fjs[n]
+            v, acc, jerk = _limits(robot, fj_now)
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = v.tolist(), acc.tolist(), jerk.tolist()
+        inp.current_position = a
+        inp.target_position = b
+        try:
+            res = otg.calculate(inp, traj)
+        except RuckigError as exc:
+            raise TimingError(f"ruckig rejected the move: {exc}") from None
+        if res not in ok:
+            raise TimingError(f"ruckig could not compute the move: {res}")
+        T = traj.duration
+        k = int(math.ceil(T / dt - _CEIL_SLACK))
+        out[n] = k * dt if k > 0 else T
+    return out
+
+
+def joint_stop_times(d: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Time-optimal rest-to-rest duration (s) of one joint over the distance ``|d|`` (rad) under
+    velocity, acceleration and jerk limits ``v, a, j`` (broadcast).
+
+    The profile ramps the velocity up to its peak ``vp`` and down again (symmetric), cruising
+    at ``v`` when the distance allows. A ramp to ``vp`` lasts :math:`\\tau(v_p) = v_p / a + a / j`
+    when :math:`v_p \\ge a^2 / j` (the acceleration limit is reached), else
+    :math:`2 \\sqrt{v_p / j}`, and the two ramps cover :math:`v_p \\tau(v_p)`. Hence
+
+    .. math::
+        T = \\begin{cases}
+        \\tau(v) + d / v & d \\ge v \\tau(v) \\\\
+        2 (v_p / a + a / j),\\ v_p = \\tfrac{a}{2}\\left(\\sqrt{a^2/j^2 + 4 d / a} - a / j\\right)
+            & 2 a^3 / j^2 \\le d < v \\tau(v) \\\\
+        4 \\sqrt[3]{d / (2 j)} & d < \\min(2 a^3 / j^2, v \\tau(v))
+        \\end{cases}
+
+    References: the seven-phase jerk-limited profile of Berscheid and Kroeger, "Jerk-limited
+    Real-time Trajectory Generation with Arbitrary Target States", RSS 2021 (ruckig), for a
+    start and target at rest.
+    """
+    d = np.abs(np.asarray(d, dtype=float))
+    a_j = a / j
+    tau_v = np.where(v >= a * a_j, v / a + a_j, 2.0 * np.sqrt(v / j))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cruise = tau_v + d / v
+        vp = 0.5 * a * (np.sqrt(a_j * a_j + 4.0 * d / a) - a_j)
+        ramp = 2.0 * (vp / a + a_j)
+        jerk_only = 4.0 * np.cbrt(d / (2.0 * j))
+    short = np.where(d >= 2.0 * a * a_j * a_j, ramp, jerk_only)
+    return np.where(d >= v * tau_v, cruise, short)
+
+
+def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float, dt: float,
+                         method: str = "closed-form") -> np.ndarray:
+    """Rest-to-rest durations (Kb, Ka) s of every move ``q_from[a] -> q_to[b]`` ((Ka, 6) and
+    (Kb, 6) rad) at joint feed ``fj``: ``ruckig_segment(...).duration`` for each pair (module
+    docstring). ``method``: ``"closed-form"`` (vectorised, ruckig only near a period boundary)
+    or ``"ruckig"`` (one ruckig call per pair; the reference)."""
+    qa = np.asarray(q_from, dtype=float)
+    qb = np.asarray(q_to, dtype=float)
+    Ka, Kb = len(qa), len(qb)
+    if method == "ruckig":
+        A = np.broadcast_to(qa[None], (Kb, Ka, 6)).reshape(-1, 6)
+        B = np.broadcast_to(qb[:, None], (Kb, Ka, 6)).reshape(-1, 6)
+        return _stop_durations(robot, A, B, fj, dt).reshape(Kb, Ka)
+    if method != "closed-form":
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+    v, a, j = _limits(robot, fj)
+    T = np.zeros((Kb, Ka))
+    for jt in range(6):               # one joint at a time: (Kb, Ka) temporaries, never (Kb, Ka, 6)
+        d = qb[:, jt, None] - qa[None, :, jt]
+        np.maximum(T, joint_stop_times(d, v[jt], a[jt], j[jt]), out=T)
+    x = T / dt - _CEIL_SLACK
+    k = np.ceil(x)
+    out = np.where(k > 0, k * dt, T)
+    near = np.abs(x - np.rint(x)) < BOUNDARY_PERIODS
+    if near.any():                    # a period boundary: ruckig's own duration decides the period count
+        bb, aa = np.nonzero(near)
+        out[bb, aa] = _stop_durations(robot, qa[aa], qb[bb], fj, dt)
+    return out
+
+
+@dataclass
+class CycleTimeTerm:
+    """The ``cycle-time`` edge cost of one selection, as an ``edge_extra`` callback of
+    :func:`planner.selection.select.select` (named ``cycle_time`` in the breakdown).
+
+    ``fj`` (W,) percent per move; ``dt`` s; ``lines``: move index -> (segment, T_from, T_to,
+    feed m/s) of the linear moves (:class:`planner.selection.movl.Segment`); ``home_fj``: the
+    return home's FJ (None: no return home); ``inner``: an ``edge_extra`` this one adds to (the
+    linear moves' term). ``weight`` scales the durations (the profile's ``cycle_time``)."""
+
+    robot: object
+    q_start: np.ndarray
+    fj: np.ndarray
+    dt: float
+    weight: float = 1.0
+    lines: dict = field(default_factory=dict)
+    home_fj: float | None = None
+    last: int = -1
+    inner: object = None
+    method: str = "closed-form"
+    _line_cache: dict = field(default_factory=dict)
+
+    def __call__(self, i: int, prev, rung):
+        out = {}
+        if self.inner is not None:
+            ex = self.inner(i, prev, rung)
+            if isinstance(ex, dict):
+                out.update(ex)
+            elif ex is not None:
+                out["movl"] = ex
+        out["cycle_time"] = self.weight * self.durations(i, prev, rung)
+        return out
+
+    def durations(self, i: int, prev, rung) -> np.ndarray:
+        """(Kb, Ka) s of move ``i`` from every candidate of ``prev`` to every one of ``rung``, the
+        return home added on the last move."""
+        if i in self.lines:
+            M = np.repeat(self._line_durations(i, prev)[None, :], len(rung.q), axis=0)
+        else:
+            M = stop_duration_matrix(self.robot, prev.q, rung.q, float(self.fj[i]), self.dt, self.method)
+        if i == self.last and self.home_fj is not None:
+            home = stop_duration_matrix(self.robot, rung.q, self.q_start[None], min(self.home_fj, 100.0), self.dt,
+                                        self.method)           # (1, Kb): from each end candidate home
+            M = M + home.T
+        return M
+
+    def _line_durations(self, i: int, prev) -> np.ndarray:
+        """(Ka,) s: the linear move ``i`` timed along the path each start candidate follows (inf
+        where none starts there, or where the path cannot be timed: the MOVL term refuses it)."""
+        from ..errors import PlanningError
+        from ..timing.linear import LinePath, time_linear
+        seg, T0, T1, feed = self.lines[i]
+        if getattr(self.robot, "cartesian", None) is None:     # time_linear's own error names the robot
+            time_linear(self.robot, LinePath(T0=T0, T1=T1, q=seg.paths[0], branch=0, feed=feed, waypoint=i), self.dt)
+        out = np.full(len(prev.q), np.inf)
+        for a in range(len(prev.q)):
+            key = (i, prev.q[a].tobytes(), int(prev.branch[a]))
+            if key not in self._line_cache:
+                followed = seg.path_from(prev.q[a], int(prev.branch[a]))
+                t = math.inf
+                if followed is not None and seg.ok[followed[0]]:
+                    k, Q = followed
+                    try:
+                        t = time_linear(self.robot, LinePath(T0=T0, T1=T1, q=Q, branch=k, feed=feed, waypoint=i),
+                                        self.dt).duration
+                    except PlanningError:      # a path the time law refuses (a singularity near the line)
+                        t = math.inf
+                self._line_cache[key] = t
+            out[a] = self._line_cache[key]
+        return out
+
+
+def cycle_time_term(job, robot, profile, q_start: np.ndarray, T_base_tcp: np.ndarray, fj: np.ndarray, segments: dict,
+                    dt: float | None = None, inner=None) -> CycleTimeTerm:
+    """The :class:`CycleTimeTerm` of a job's selection (:func:`planner.pipeline.run_selection`):
+    its moves' FJ, its linear moves (``segments``: move index -> :class:`~planner.selection.movl.Segment`)
+    at their feeds (``fl_mm_s``, lowered to the robot's TCP speed under ``clamp_feed`` as the
+    time law will), its ``[return_home]`` FJ, the control period ``dt`` (default 4 ms); ``inner``:
+    the linear moves' own edge term, which this one adds to."""
+    import kinematics
+
+    from ..timing import DEFAULT_DT
+    lines = {}
+    cart = getattr(robot, "cartesian", None)
+    for i, seg in segments.items():
+        wp = job.waypoints[i]
+        fl = float(wp.fl_mm_s if wp.fl_mm_s is not None else job.fl_mm_s)
+        if cart is not None and job.clamp_feed:
+            fl = min(fl, cart.max_speed * 1e3)
+        T0 = kinematics.fk(robot, q_start) if i == 0 else T_base_tcp[i - 1]
+        lines[i] = (seg, T0, T_base_tcp[i], fl / 1000.0)
+    home = job.return_home.fj if job.return_home is not None else None
+    return CycleTimeTerm(robot=robot, q_start=np.asarray(q_start, dtype=float), fj=np.asarray(fj, dtype=float),
+                         dt=DEFAULT_DT if dt is None else float(dt), weight=profile.cycle_time, lines=lines,
+                         home_fj=home, last=len(job.waypoints) - 1, inner=inner)
+
+
+__all__ = ["CycleTimeTerm", "cycle_time_term", "joint_stop_times", "stop_duration_matrix", "METHODS", "BOUNDARY_PERIODS"]
