@@ -25,7 +25,8 @@ How the durations are computed (:func:`stop_duration_matrix`): ruckig's rest-to-
 with phase synchronisation is the largest of the joints' own time-optimal rest-to-rest times
 (the limiting joint's profile, the others scaled along the line), and a joint's time-optimal
 rest-to-rest time under velocity, acceleration and jerk limits (v, a, j) over a distance d has
-a closed form (:func:`joint_stop_times`). It matched ruckig's continuous duration to 1e-14 s on
+a closed form (:func:`joint_stop_times`), evaluated once per pair of distinct joint values (a
+rung's 2*pi variants repeat each joint's few values). It matched ruckig's continuous duration to 1e-14 s on
 60,000 random moves of four robots at three feeds (tests/selection/test_cycle_time.py checks
 it on every run). The closed form fills the whole (Kb, Ka) matrix vectorised; the whole-period
 stretch ``ceil(T / dt - 1e-9)`` (:func:`planner.timing.ptp.ruckig_segment`) is then exact
@@ -146,10 +147,19 @@ def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float,
     if method != "closed-form":
         raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     v, a, j = _limits(robot, fj)
+    # a joint takes few distinct values in a rung (the 2*pi variants repeat them): each joint's
+    # times over its distinct pairs of values, all joints in one call, then gathered into the
+    # (Kb, Ka) matrix joint by joint (never a (Kb, Ka, 6) array)
+    uniq = [(np.unique(qa[:, jt], return_inverse=True), np.unique(qb[:, jt], return_inverse=True)) for jt in range(6)]
+    d = np.concatenate([(ub[:, None] - ua[None, :]).ravel() for (ua, _), (ub, _) in uniq])
+    sizes = [len(ua) * len(ub) for (ua, _), (ub, _) in uniq]
+    t_all = joint_stop_times(d, np.repeat(v, sizes), np.repeat(a, sizes), np.repeat(j, sizes))
     T = np.zeros((Kb, Ka))
-    for jt in range(6):               # one joint at a time: (Kb, Ka) temporaries, never (Kb, Ka, 6)
-        d = qb[:, jt, None] - qa[None, :, jt]
-        np.maximum(T, joint_stop_times(d, v[jt], a[jt], j[jt]), out=T)
+    start = 0
+    for ((ua, ia), (ub, ib)), n in zip(uniq, sizes):
+        tj = t_all[start:start + n].reshape(len(ub), len(ua))
+        start += n
+        np.maximum(T, tj[ib[:, None], ia[None, :]], out=T)
     x = T / dt - _CEIL_SLACK
     k = np.ceil(x)
     out = np.where(k > 0, k * dt, T)

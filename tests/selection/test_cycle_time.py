@@ -199,3 +199,25 @@ def test_cli_and_service_accept_cycle_time(sixr, tmp_path):
     code, out, err = sixr("plan", "experiments/jobs/paper_box.toml", "--profile", "cycle-time", "--out",
                           str(tmp_path / "o"))
     assert code == 0, err
+
+
+def test_service_lists_and_compares_cycle_time(client):
+    import tomllib
+    assert "cycle-time" in [p["name"] for p in client.get("/v1/profiles").json()]
+    job = tomllib.loads(open("experiments/jobs/paper_box.toml").read())
+    r = client.post("/v1/compare-weights", json={"job": job, "profiles": ["time", "cycle-time"]})
+    assert r.status_code == 200, r.text
+    rows = r.json()["rows"]
+    assert [x["profile"] for x in rows] == ["time", "cycle-time"] and all(x["cycle_time_s"] > 0 for x in rows)
+
+
+@pytest.mark.parametrize("name", ["ur5e", "lai6r"])
+def test_duration_matrix_on_real_rungs(name):
+    """Candidates of real waypoints (2*pi variants repeat each joint's values: the closed form's
+    per-value tables): the matrix equals the all-ruckig one bit for bit."""
+    robot, cands, fj = small_job(name, 2, seed=5, keep=40)
+    a, b = cands.rungs[0].q, cands.rungs[1].q
+    assert len(np.unique(a[:, 0])) < len(a)                    # values repeat
+    for f in (100.0, float(fj[1])):
+        assert (stop_duration_matrix(robot, a, b, f, 0.004).tolist()
+                == stop_duration_matrix(robot, a, b, f, 0.004, method="ruckig").tolist())
