@@ -22,17 +22,19 @@ and a close, not a proven, optimum of the blended one. ``experiments/compare_cyc
 reports both.
 
 How the durations are computed (:func:`stop_duration_matrix`): ruckig's rest-to-rest duration
-with phase synchronisation is the largest of the joints' own time-optimal rest-to-rest times
-(the limiting joint's profile, the others scaled along the line), and a joint's time-optimal
+is the largest of the joints' own time-optimal rest-to-rest times (phase synchronisation scales
+the limiting joint's profile to the others; where that would break a limit, ruckig falls back to
+time synchronisation at the same duration), and a joint's time-optimal
 rest-to-rest time under velocity, acceleration and jerk limits (v, a, j) over a distance d has
 a closed form (:func:`joint_stop_times`), evaluated once per pair of distinct joint values (a
-rung's 2*pi variants repeat each joint's few values). It matched ruckig's continuous duration to 1e-14 s on
-60,000 random moves of four robots at three feeds (tests/selection/test_cycle_time.py checks
-it on every run). The closed form fills the whole (Kb, Ka) matrix vectorised; the whole-period
-stretch ``ceil(T / dt - 1e-9)`` (:func:`planner.timing.ptp.ruckig_segment`) is then exact
-except for a move whose continuous duration lies within :data:`BOUNDARY_PERIODS` of a period
-boundary, which is timed by ruckig itself (:func:`_stop_durations`). ``method="ruckig"`` times
-every pair with ruckig (Ka x Kb calls per move): the reference, tested equal to the closed form.
+rung's 2*pi variants repeat each joint's few values). It matched ruckig's continuous duration
+to 5e-16 relative (1e-14 s) on 60,000 random moves of four robots at three feeds
+(tests/selection/test_cycle_time.py checks 18,000 on every run). The closed form fills the
+whole (Kb, Ka) matrix vectorised; the whole-period stretch ``ceil(T / dt - 1e-9)``
+(:func:`planner.timing.ptp.ruckig_segment`) is then exact except for a move whose continuous
+duration lies within rounding (:data:`BOUNDARY_REL`) of where the period count changes, which
+is timed by ruckig itself (:func:`_stop_durations`). ``method="ruckig"`` times every pair with
+ruckig (Ka x Kb calls per move): the reference, tested equal to the closed form bit for bit.
 """
 
 from __future__ import annotations
@@ -42,9 +44,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: a move whose continuous duration is within this many control periods of a period boundary is
-#: timed by ruckig itself (the closed form agrees with ruckig to ~1e-15 relative, ~1e-11 periods)
-BOUNDARY_PERIODS = 1e-6
+#: a move whose continuous duration ``T`` lies within ``BOUNDARY_REL * T / dt`` (+ 1e-12) control
+#: periods of where the period count changes (``T / dt = n + 1e-9``) is timed by ruckig itself:
+#: the closed form agrees with ruckig to 5e-16 relative on random moves (tested to 1e-14), so
+#: only such a move could round to another count. A move of exactly n periods, 1e-9 periods
+#: from the change, is decided by the closed form up to n ~ 1e4 (common: round limits, moves of
+#: 180 deg)
+BOUNDARY_REL = 1e-13
 #: ruckig_segment's own rounding of the stretch to whole periods (planner/timing/ptp.py)
 _CEIL_SLACK = 1e-9
 METHODS = ("closed-form", "ruckig")
@@ -163,7 +169,7 @@ def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float,
     x = T / dt - _CEIL_SLACK
     k = np.ceil(x)
     out = np.where(k > 0, k * dt, T)
-    near = np.abs(x - np.rint(x)) < BOUNDARY_PERIODS
+    near = np.abs(x - np.rint(x)) < BOUNDARY_REL * np.abs(x) + 1e-12
     if near.any():                    # a period boundary: ruckig's own duration decides the period count
         bb, aa = np.nonzero(near)
         out[bb, aa] = _stop_durations(robot, qa[aa], qb[bb], fj, dt)
@@ -267,4 +273,4 @@ def cycle_time_term(job, robot, profile, q_start: np.ndarray, T_base_tcp: np.nda
                          home_fj=home, last=len(job.waypoints) - 1, inner=inner)
 
 
-__all__ = ["CycleTimeTerm", "cycle_time_term", "joint_stop_times", "stop_duration_matrix", "METHODS", "BOUNDARY_PERIODS"]
+__all__ = ["CycleTimeTerm", "cycle_time_term", "joint_stop_times", "stop_duration_matrix", "METHODS", "BOUNDARY_REL"]

@@ -13,7 +13,7 @@ from conftest import load
 from planner.job import load_job, parse_job, resolve_robot, targets
 from planner.pipeline import plan, run_selection
 from planner.selection import candidates as C
-from planner.selection.cycle_time import (BOUNDARY_PERIODS, CycleTimeTerm, _stop_durations, joint_stop_times,
+from planner.selection.cycle_time import (BOUNDARY_REL, CycleTimeTerm, _stop_durations, joint_stop_times,
                                           stop_duration_matrix)
 from planner.selection.select import select
 from planner.selection.weights import PROFILES, Profile, get_profile
@@ -68,7 +68,7 @@ def test_closed_form_is_ruckigs_continuous_duration(name):
             otg.calculate(inp, tr)
             want.append(tr.duration)
         got = joint_stop_times(qb - qa, lim.vel, lim.acc, lim.jerk).max(axis=1)
-        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-15)   # BOUNDARY_REL's margin
 
 
 @pytest.mark.parametrize("name", ["lai6r", "ur5e"])
@@ -90,15 +90,18 @@ def test_duration_matrix_closed_form_equals_ruckig(name):
     v, acc, jerk = lim.vel[0], lim.acc[0], lim.jerk[0]
     tau = v / acc + acc / jerk if v >= acc * acc / jerk else 2 * math.sqrt(v / jerk)
     n0 = math.ceil(2 * tau / dt) + 1
-    d = (np.arange(n0, n0 + 10) * dt - tau) * v
-    assert np.all(d >= v * tau)                                # the cruise case
-    qa = np.zeros((1, 6))
-    qb = np.zeros((len(d), 6))
-    qb[:, 0] = d
-    x = joint_stop_times(d, v, acc, jerk) / dt
-    assert np.all(np.abs(x - np.rint(x)) < BOUNDARY_PERIODS)   # these go to ruckig
-    got = stop_duration_matrix(robot, qa, qb, 100.0, dt)[:, 0]
-    assert got.tolist() == _stop_durations(robot, np.repeat(qa, len(d), 0), qb, 100.0, dt).tolist()
+    n = np.arange(n0, n0 + 10)
+    for shift in (0.0, 1e-9):       # exactly n periods; exactly where the count changes (ruckig decides)
+        d = ((n + shift) * dt - tau) * v
+        assert np.all(d >= v * tau)                            # the cruise case
+        qa = np.zeros((1, 6))
+        qb = np.zeros((len(d), 6))
+        qb[:, 0] = d
+        x = joint_stop_times(d, v, acc, jerk) / dt - 1e-9
+        near = np.abs(x - np.rint(x)) < BOUNDARY_REL * x + 1e-12
+        assert near.all() if shift else not near.any()
+        got = stop_duration_matrix(robot, qa, qb, 100.0, dt)[:, 0]
+        assert got.tolist() == _stop_durations(robot, np.repeat(qa, len(d), 0), qb, 100.0, dt).tolist()
     with pytest.raises(ValueError, match="method"):
         stop_duration_matrix(robot, qa, qb, 100.0, dt, method="proxy")
 
