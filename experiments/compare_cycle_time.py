@@ -1,11 +1,11 @@
 """What selecting by the real cycle time saves, and what it costs to plan.
 
-Run: ``python experiments/compare_cycle_time.py [--waypoints 50] [--repeat 3] [--quick]``.
+Run: ``python experiments/compare_cycle_time.py [--waypoints 50] [--jobs 3] [--repeat 3] [--quick]``.
 
-For the paper's job (``experiments/jobs/paper_box.toml``) and one seeded random job per robot
-(``--robots``, default lai6r, ur5e, fanuc_crx10ia; ``--waypoints`` reachable targets, each the
-forward kinematics of a random joint vector inside the limits, MOVJ at a random FJ of 30..100,
-PL 10, with a return home at FJ 100), the selection under three profiles: ``cycle-time`` (each
+For the paper's job (``experiments/jobs/paper_box.toml``) and seeded random jobs (``--jobs``
+per robot, default 3; ``--robots``, default lai6r, ur5e, fanuc_crx10ia; ``--waypoints``
+reachable targets, default 50, each the forward kinematics of a random joint vector inside the
+limits, MOVJ at a random FJ of 30..100, PL 10, with a return home at FJ 100), the selection under three profiles: ``cycle-time`` (each
 move's real rest-to-rest duration, :mod:`planner.selection.cycle_time`), ``time`` (the proxy
 max_j |dq_j| / (v_j fj / 100)) and ``uniform`` (total joint motion). Per job and profile:
 
@@ -49,7 +49,7 @@ def random_job(name: str, W: int, seed: int):
     wps = [{"xyz_mm": [float(x) for x in T[i, :3, 3] * 1000],
             "quat_wxyz": [float(x) for x in kinematics.transforms.matrix_to_quat(T[i, :3, :3])],
             "fj": float(rng.integers(30, 101)), "pl": 10} for i in range(W)]
-    return parse_job({"name": f"random_{name}_{W}", "robot": name, "tool": {"length_mm": 0}, "waypoints": wps,
+    return parse_job({"name": f"random_{name}_{W}_s{seed}", "robot": name, "tool": {"length_mm": 0}, "waypoints": wps,
                       "return_home": {"fj": 100, "pl": 10}})
 
 
@@ -107,6 +107,11 @@ def table(rows) -> str:
     return "\n".join(out)
 
 
+def _pct(x: float) -> float:
+    """A saving in percent, a float-rounding tie (|x| < 1e-9 %) shown as 0."""
+    return 0.0 if abs(x) < 1e-9 else x
+
+
 def summary(rows) -> str:
     """cycle-time against time and uniform: the saving per job (1 - ratio), rest-to-rest and planned."""
     out = []
@@ -119,9 +124,23 @@ def summary(rows) -> str:
             o = r["res"][other]
             if "error" in o:
                 continue
-            parts.append(f"vs {other}: rest {100 * (1 - c['rest_s'] / o['rest_s']):+.1f} %, "
-                         f"plan {100 * (1 - c['plan_s'] / o['plan_s']):+.1f} %")
+            parts.append(f"vs {other}: rest {_pct(100 * (1 - c['rest_s'] / o['rest_s'])):+.1f} %, "
+                         f"plan {_pct(100 * (1 - c['plan_s'] / o['plan_s'])):+.1f} %")
         out.append(f"{r['job']}: cycle-time saves " + "; ".join(parts))
+    robots_ = sorted({r["robot"] for r in rows if r["job"].startswith("random_")})
+    for name in robots_:
+        mine = [r["res"] for r in rows if r["job"].startswith("random_") and r["robot"] == name
+                and all("error" not in r["res"][p] for p in PROFILES)]
+        if not mine:
+            continue
+        parts = []
+        for other in ("time", "uniform"):
+            for key, word in (("rest_s", "rest"), ("plan_s", "plan")):
+                sv = [_pct(100 * (1 - x["cycle-time"][key] / x[other][key])) for x in mine]
+                parts.append(f"{word} vs {other} {np.mean(sv):+.1f} % ({min(sv):+.1f}..{max(sv):+.1f})")
+        cost = [x["cycle-time"]["select_s"] / x["uniform"]["select_s"] for x in mine]
+        out.append(f"{name}, {len(mine)} random jobs: mean saving " + ", ".join(parts) +
+                   f"; selection {np.mean(cost):.1f}x uniform's")
     return "\n".join(out)
 
 
@@ -130,12 +149,13 @@ def main(argv=None) -> int:
     ap.add_argument("--robots", default="lai6r,ur5e,fanuc_crx10ia")
     ap.add_argument("--waypoints", type=int, default=50)
     ap.add_argument("--repeat", type=int, default=3, help="selection timings: best of this many runs")
-    ap.add_argument("--seed", type=int, default=17)
-    ap.add_argument("--quick", action="store_true", help="8 waypoints, one run (the test suite's smoke run)")
+    ap.add_argument("--seed", type=int, default=17, help="the first random job's seed")
+    ap.add_argument("--jobs", type=int, default=3, help="random jobs per robot (seeds seed, seed + 1, ...)")
+    ap.add_argument("--quick", action="store_true", help="8 waypoints, one job per robot, one run (the suite's smoke run)")
     args = ap.parse_args(argv)
-    W, repeat = (8, 1) if args.quick else (args.waypoints, args.repeat)
+    W, repeat, n_jobs = (8, 1, 1) if args.quick else (args.waypoints, args.repeat, args.jobs)
     jobs = [load_job(str(ROOT / "jobs" / "paper_box.toml"))]
-    jobs += [random_job(n.strip(), W, args.seed + k) for k, n in enumerate(args.robots.split(",")) if n.strip()]
+    jobs += [random_job(n.strip(), W, args.seed + k) for n in args.robots.split(",") if n.strip() for k in range(n_jobs)]
     run_selection(jobs[0], "cycle-time")          # imports (ruckig, scipy) before any timing
     rows = run(jobs, repeat)
     print(f"cycle time by profile; ratios against 'uniform' in the same run; selection best of {repeat}")

@@ -48,6 +48,13 @@ def test_compare_weights():
     assert "paper Table 5" in res.stdout and "uniform total motion" in res.stdout
 
 
+def test_compare_cycle_time_quick():
+    res = run("compare_cycle_time.py", "--quick")
+    assert res.returncode == 0, res.stderr
+    assert "paper_box" in res.stdout and "cycle-time saves vs time" in res.stdout
+    assert "random_ur5e_8_s17" in res.stdout and "unreachable" not in res.stdout
+
+
 def test_bench_select_quick():
     res = run("bench_select.py", "--quick")
     assert res.returncode == 0, res.stderr
@@ -101,7 +108,8 @@ def test_every_experiment_script_is_exercised():
     scripts = {p.name for p in EXP.glob("*.py")} - {"paper_data.py", "serving.py"}   # modules, not scripts
     tested = {"reproduce_paper.py", "bench_kinematics.py", "compare_weights.py", "bench_select.py", "bench_timing.py",
               "bench_plan.py", "bench_service.py", "screenshots.py", "bench_mcap.py",
-              "bench_linear.py", "import_graph.py", "paper_b80.py", "roundtrip_general.py", "bench_collision.py"}
+              "bench_linear.py", "import_graph.py", "paper_b80.py", "roundtrip_general.py", "bench_collision.py",
+              "compare_cycle_time.py"}
     assert scripts <= tested, f"untested experiment scripts: {sorted(scripts - tested)}"
 
 
