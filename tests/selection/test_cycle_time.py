@@ -224,3 +224,33 @@ def test_duration_matrix_on_real_rungs(name):
     for f in (100.0, float(fj[1])):
         assert (stop_duration_matrix(robot, a, b, f, 0.004).tolist()
                 == stop_duration_matrix(robot, a, b, f, 0.004, method="ruckig").tolist())
+
+
+def test_cycle_time_in_a_cell_with_a_linear_move():
+    """A ball at the elbow of the free cycle-time optimum's first configuration: the selection in
+    the cell takes another configuration there, every move clear, its cycle_time still the
+    timed rest-to-rest cycle of its path (time_path, PL 0, return home included), not shorter
+    than the free one's; the linear move's term and the cell's pass through the same callback."""
+    from kinematics.pinocchio_model import urdf_link_frames
+    from planner.cell.check import distances
+    d = load_job("experiments/jobs/paper_box.toml").model_dump(exclude_none=True)
+    d["waypoints"][3]["motion"] = "movl"
+    d["waypoints"][3]["fl_mm_s"] = 150.0
+    free = run_selection(parse_job(d), "cycle-time")
+    F = urdf_link_frames(free.robot, free.selection.q[:1])[0]
+    ball = {"name": "lamp", "shape": "sphere", "radius_mm": 40, "xyz_mm": list(F[3, :3, 3] * 1000.0)}
+    rep = run_selection(parse_job({**d, "obstacles": [ball], "self_collision": False}), "cycle-time")
+    sel = rep.selection
+    assert sel.status == "ok" and rep.cell_report.dropped
+    assert not np.allclose(sel.q[0], free.selection.q[0])
+    assert set(sel.breakdown) == {"cycle_time", "movl"} and sel.breakdown["movl"] == 0.0
+    s = np.linspace(0, 1, 200)
+    q_path = np.vstack([rep.q_start, sel.q])
+    for i, (a, b) in enumerate(zip(q_path[:-1], q_path[1:])):
+        if i != 3:                                             # the MOVJ moves, densely
+            assert distances(rep.cell, a + s[:, None] * (b - a)).d.min() >= rep.cell.clearance - 1e-12
+    p = plan(parse_job({**d, "obstacles": [ball], "self_collision": False,
+                        "waypoints": [{**w, "pl": 0} for w in d["waypoints"]]}), profile="cycle-time")
+    assert np.allclose(p.selection.selection.q, sel.q)          # PL does not enter the selection
+    assert sel.breakdown["cycle_time"] == pytest.approx(float(p.trajectory.durations.sum()), abs=1e-9)
+    assert sel.cost >= free.selection.cost - 1e-12
