@@ -71,7 +71,7 @@ class Profile:
             if not getattr(self, name) > 0:
                 errs.append((f"{where}.{name}", f"expected > 0, got {getattr(self, name)!r}"))
         if self.motion == 0 and self.time == 0 and self.cycle_time == 0:
-            errs.append((where, "needs motion > 0, time > 0 or cycle_time > 0 (otherwise every path costs the same)"))
+            errs.append((where, "needs motion > 0 or time > 0 or cycle_time > 0 (otherwise every path costs the same)"))
         if errs:
             raise JobError(errs)
         return self
