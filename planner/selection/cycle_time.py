@@ -40,7 +40,9 @@ ruckig (Ka x Kb calls per move): the reference, tested equal to the closed form 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -137,6 +139,18 @@ def joint_stop_times(d: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.ndarray)
     return np.where(d >= v * tau_v, cruise, short)
 
 
+def _unique_columns(q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``np.unique(q[:, j], return_inverse=True)`` for each column j of ``q`` (K, 6), the six in
+    one sort: (sorted distinct values, index of each row's value among them)."""
+    order = np.argsort(q, axis=0, kind="stable")
+    srt = np.take_along_axis(q, order, axis=0)
+    new = np.ones(srt.shape, dtype=bool)
+    new[1:] = srt[1:] != srt[:-1]
+    inv = np.empty(srt.shape, dtype=np.intp)
+    np.put_along_axis(inv, order, np.cumsum(new, axis=0) - 1, axis=0)
+    return [(srt[new[:, jt], jt], inv[:, jt]) for jt in range(q.shape[1])]
+
+
 def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float, dt: float,
                          method: str = "closed-form") -> np.ndarray:
     """Rest-to-rest durations (Kb, Ka) s of every move ``q_from[a] -> q_to[b]`` ((Ka, 6) and
@@ -153,25 +167,36 @@ def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float,
     if method != "closed-form":
         raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     v, a, j = _limits(robot, fj)
-    # a joint takes few distinct values in a rung (the 2*pi variants repeat them): each joint's
-    # times over its distinct pairs of values, all joints in one call, then gathered into the
-    # (Kb, Ka) matrix joint by joint (never a (Kb, Ka, 6) array)
-    uniq = [(np.unique(qa[:, jt], return_inverse=True), np.unique(qb[:, jt], return_inverse=True)) for jt in range(6)]
+    # A joint takes few distinct values in a rung (the 2*pi variants repeat them): each joint's
+    # times over its distinct pairs of values, all joints in one call, stretched to whole periods
+    # there (g below), then gathered into the (Kb, Ka) matrix joint by joint (never a (Kb, Ka, 6)
+    # array). g is non-decreasing, so max_j g(T_j) = g(max_j T_j), bit for bit.
+    uniq = list(zip(_unique_columns(qa), _unique_columns(qb)))
     d = np.concatenate([(ub[:, None] - ua[None, :]).ravel() for (ua, _), (ub, _) in uniq])
     sizes = [len(ua) * len(ub) for (ua, _), (ub, _) in uniq]
     t_all = joint_stop_times(d, np.repeat(v, sizes), np.repeat(a, sizes), np.repeat(j, sizes))
-    T = np.zeros((Kb, Ka))
+    x = t_all / dt - _CEIL_SLACK
+    k = np.ceil(x)
+    g_all = np.where(k > 0, k * dt, t_all)          # ruckig_segment's stretch: k periods (a zero move: T)
+    near_all = np.abs(x - np.rint(x)) < BOUNDARY_REL * np.abs(x) + 1e-12
+    out = np.zeros((Kb, Ka))
+    tables = []
     start = 0
     for ((ua, ia), (ub, ib)), n in zip(uniq, sizes):
-        tj = t_all[start:start + n].reshape(len(ub), len(ua))
+        shape = (len(ub), len(ua))
+        gj, nj = g_all[start:start + n].reshape(shape), near_all[start:start + n].reshape(shape)
         start += n
-        np.maximum(T, tj[ib[:, None], ia[None, :]], out=T)
-    x = T / dt - _CEIL_SLACK
-    k = np.ceil(x)
-    out = np.where(k > 0, k * dt, T)
-    near = np.abs(x - np.rint(x)) < BOUNDARY_REL * np.abs(x) + 1e-12
-    if near.any():                    # a period boundary: ruckig's own duration decides the period count
-        bb, aa = np.nonzero(near)
+        tables.append((gj, nj, ia, ib))
+        np.maximum(out, np.take(gj[ib], ia, axis=1), out=out)    # rows, then columns: 5x a 2-D fancy index
+    # A joint whose duration is within rounding of a period change may round either way by one
+    # period: where such a joint comes within a period of the move's maximum, ruckig decides.
+    amb = None
+    for gj, nj, ia, ib in tables:
+        if nj.any():
+            m = np.take(nj[ib], ia, axis=1) & (np.take(gj[ib], ia, axis=1) > out - 1.5 * dt)
+            amb = m if amb is None else amb | m
+    if amb is not None and amb.any():
+        bb, aa = np.nonzero(amb)
         out[bb, aa] = _stop_durations(robot, qa[aa], qb[bb], fj, dt)
     return out
 
@@ -186,7 +211,7 @@ class CycleTimeTerm:
     return home's FJ (None: no return home); ``inner``: an ``edge_extra`` this one adds to (the
     linear moves' term). ``weight`` scales the durations (the profile's ``cycle_time``)."""
 
-    robot: object
+    robot: Any
     q_start: np.ndarray
     fj: np.ndarray
     dt: float
@@ -194,7 +219,7 @@ class CycleTimeTerm:
     lines: dict = field(default_factory=dict)
     home_fj: float | None = None
     last: int = -1
-    inner: object = None
+    inner: Callable[..., Any] | None = None
     method: str = "closed-form"
     _line_cache: dict = field(default_factory=dict)
 

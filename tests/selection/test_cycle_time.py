@@ -254,3 +254,13 @@ def test_cycle_time_in_a_cell_with_a_linear_move():
     assert np.allclose(p.selection.selection.q, sel.q)          # PL does not enter the selection
     assert sel.breakdown["cycle_time"] == pytest.approx(float(p.trajectory.durations.sum()), abs=1e-9)
     assert sel.cost >= free.selection.cost - 1e-12
+
+
+def test_unique_columns_is_numpys_unique():
+    from planner.selection.cycle_time import _unique_columns
+    rng = np.random.default_rng(2)
+    for K in (1, 2, 7, 300):
+        q = rng.choice(rng.uniform(-7, 7, 5), size=(K, 6))       # repeated values, like 2*pi variants
+        for jt, (u, inv) in enumerate(_unique_columns(q)):
+            want_u, want_inv = np.unique(q[:, jt], return_inverse=True)
+            assert u.tolist() == want_u.tolist() and inv.tolist() == want_inv.tolist()
