@@ -279,7 +279,10 @@ def cycle_time_term(job, robot, profile, q_start: np.ndarray, T_base_tcp: np.nda
     its moves' FJ, its linear moves (``segments``: move index -> :class:`~planner.selection.movl.Segment`)
     at their feeds (``fl_mm_s``, lowered to the robot's TCP speed under ``clamp_feed`` as the
     time law will), its ``[return_home]`` FJ, the control period ``dt`` (default 4 ms); ``inner``:
-    the linear moves' own edge term, which this one adds to."""
+    the linear moves' own edge term, which this one adds to. (A plan's ``return_home_fj``
+    override, ``sixr plan --return-home-fj``, is not seen here: the selection costs the return
+    home at the job's FJ; the MOVL end is the followed path's, which arrives at the selected
+    candidate to 1e-6 rad, ``movl.ARRIVE_TOL_RAD``.)"""
     import kinematics
 
     from ..timing import DEFAULT_DT
