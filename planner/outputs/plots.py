@@ -1,4 +1,12 @@
-"""PNG plots (matplotlib with the non-interactive Agg backend, imported only here)."""
+"""PNG plots, drawn by matplotlib's Agg canvas directly (imported only here, on first use).
+
+No ``pyplot``: a :class:`matplotlib.figure.Figure` on a
+:class:`matplotlib.backends.backend_agg.FigureCanvasAgg` draws the same figure without pyplot's
+import (its backend machinery, colormaps and styles: about half of matplotlib's import) and
+without touching the process's global backend or figure registry. The per-waypoint marks are one
+collection per panel rather than one artist per waypoint, so a long job does not draw thousands
+of artists.
+"""
 
 from __future__ import annotations
 
@@ -7,27 +15,27 @@ import numpy as np
 from ..atomic import atomic_path
 
 
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def _figure(**kw):
+    """A new figure on its own Agg canvas (matplotlib imported here, on first use)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(**kw)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _save(fig, path) -> None:
-    """Write the figure as PNG through a temporary file renamed into place, and release it."""
+    """Write the figure as PNG through a temporary file renamed into place."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
-    _pyplot().close(fig)
 
 
 def plot_profiles(reports, path) -> None:
     """Joint paths (deg) per weight profile, one panel per joint, waypoints on the x axis."""
-    plt = _pyplot()
-
     ok = [r for r in reports if r.selection.status == "ok"]
     names = reports[0].robot.joint_names
-    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
+    fig = _figure(figsize=(13, 6.5))
+    axes = fig.subplots(2, 3, sharex=True)
     x = np.arange(len(reports[0].job.waypoints) + 1)
     labels = ["start"] + [wp.name or str(i + 1) for i, wp in enumerate(reports[0].job.waypoints)]
     styles = ["-", "--", ":", "-."]
@@ -49,31 +57,38 @@ def plot_profiles(reports, path) -> None:
     _save(fig, path)
 
 
+#: the joint plot's margins and gap (figure fractions): what ``tight_layout`` gave on the paper job
+#: and on random jobs (left 0.076, right 0.986, bottom 0.065, top 0.907, hspace 0.083-0.091), a
+#: little wider on the left for longer tick labels; fixed, since ``tight_layout`` costs a third of
+#: the drawing (it lays out every text once more)
+JOINTS_MARGINS = {"left": 0.08, "right": 0.986, "bottom": 0.065, "top": 0.907, "hspace": 0.09}
+
+
 def joints_png(plan, path) -> None:
     """Joint angles over time with the moves' ends marked (the paper's Figs. 19/23/27), joint
     velocities below, and the TCP speed with each linear move's programmed feed."""
     from .export import move_rows, tcp_speeds
-    plt = _pyplot()
     traj, robot = plan.trajectory, plan.selection.robot
-    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(11, 9), sharex=True, height_ratios=[3, 2, 2])
+    fig = _figure(figsize=(11, 9))
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2])
     for j, name in enumerate(robot.joint_names):
         ax1.plot(traj.t, np.degrees(traj.q[:, j]), lw=1.4, label=name)
         ax2.plot(traj.t, np.degrees(traj.qd[:, j]), lw=1.2, label=name)
     ax3.plot(traj.t, tcp_speeds(robot, traj) * 1000.0, lw=1.3, color="0.15", label="TCP speed")
-    feed_label: str | None = "programmed feed (MOVL)"
-    for row in move_rows(plan):
-        if "feed_mm_s" in row:
-            t0, t1 = row["start_s"], row["start_s"] + row["duration_s"]
-            ax3.hlines(row["feed_mm_s"], t0, t1, colors="tab:red", linestyles="--", lw=1.2, label=feed_label)
-            feed_label = None
+    feeds = [(row["feed_mm_s"], row["start_s"], row["start_s"] + row["duration_s"]) for row in move_rows(plan)
+             if "feed_mm_s" in row]
+    if feeds:                       # every linear move's feed over its duration: one collection
+        f, t0, t1 = (np.array(c) for c in zip(*feeds))
+        ax3.hlines(f, t0, t1, colors="tab:red", linestyles="--", lw=1.2, label="programmed feed (MOVL)")
     tw = traj.t[traj.waypoint_sample]
     labels = [m.replace("waypoints[", "").replace("]", "") if m != "return home" else "home" for m in traj.moves] \
         if len(traj.moves) == len(tw) else [str(k) for k in range(len(tw))]
-    for k, t in enumerate(tw):
-        for ax in (ax1, ax2, ax3):
-            ax.axvline(t, color="0.75", lw=0.8, zorder=0)
-        if len(tw) <= 40:
-            ax1.annotate(labels[k], (t, ax1.get_ylim()[1]), fontsize=7, ha="center", va="bottom")
+    for ax in (ax1, ax2, ax3):      # the moves' ends: one collection per panel, full height
+        ax.vlines(tw, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.75", lw=0.8, zorder=0)
+    if len(tw) <= 40:
+        top = ax1.get_ylim()[1]
+        for k, t in enumerate(tw):
+            ax1.annotate(labels[k], (t, top), fontsize=7, ha="center", va="bottom")
     ax1.set_ylabel("joint angle (deg)")
     ax2.set_ylabel("joint velocity (deg/s)")
     ax3.set_ylabel("TCP speed (mm/s)")
@@ -83,5 +98,5 @@ def joints_png(plan, path) -> None:
     for ax in (ax1, ax2, ax3):
         ax.grid(alpha=0.3)
     fig.suptitle(f"{plan.selection.job.name}: {traj.mode}, cycle {traj.duration:.3f} s", y=0.995)
-    fig.tight_layout()
+    fig.subplots_adjust(**JOINTS_MARGINS)
     _save(fig, path)
