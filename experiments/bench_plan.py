@@ -1,14 +1,27 @@
-"""Benchmark of the whole pipeline: `sixr plan` of the paper job in a cold process, `sixr --help`,
-and the in-process `plan()` (no I/O) of the paper job and of a 1,000-waypoint job, by stage;
-`write_outputs()` timed separately. Baseline in the same run: the bare interpreter start
-(`python -c pass`) and `import numpy`, so the cold figures can be read as ratios.
+"""Benchmark of the whole pipeline, every figure against a baseline timed in the same run.
 
-Run: ``python experiments/bench_plan.py [--quick]`` (``--quick``: a 200-waypoint job, for the tests).
+1. Cold processes (best of N): ``python -c pass`` and ``python -c "import numpy"`` (the
+   baselines), ``sixr --help`` and ``sixr plan`` of the paper job (experiments/jobs/paper_box.toml,
+   every output written), as ``python -m planner.cli``.
+2. ``sixr plan`` of the paper job phase by phase, in a cold process of its own (``--phases-child``):
+   the command's imports, the job load, the selection split into targets, candidates (IK, 2*pi
+   variants) and the DP (each with the lazy imports it triggers: scipy for ``costs._cdist``), the
+   time law, the program (writer and parse-back), and each output file
+   (:func:`planner.outputs.files.write_outputs`'s ``seconds``), then the summary printed.
+3. In-process ``plan()`` (no I/O) of a grid job of 10 / 100 / 1,000 / 10,000 waypoints, each size
+   in a fresh process (``--scale-child``): best time, the time per waypoint against the
+   10-waypoint plan's, the stages, the process's peak RSS over its state before the plan, and the
+   tracemalloc peak (in another fresh process, since tracing slows the plan). The same-run
+   yardstick: batched forward kinematics (``kinematics.fk``, plain numpy) of as many poses.
+
+Run: ``python experiments/bench_plan.py [--quick]`` (``--quick``: 10 / 100 / 200 waypoints, one
+repetition, for the tests).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import subprocess
@@ -17,10 +30,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT))
+PAPER = ROOT / "jobs" / "paper_box.toml"
 
 
 def cold(args: list[str], reps: int = 3) -> float:
@@ -34,47 +46,182 @@ def cold(args: list[str], reps: int = 3) -> float:
     return best
 
 
+def _timed(mod, name: str, acc: dict, key: str) -> None:
+    """Replace ``mod.name`` by a wrapper adding its wall time to ``acc[key]`` (measurement only)."""
+    fn = getattr(mod, name)
+
+    def wrapper(*a, **kw):
+        t0 = time.perf_counter()
+        try:
+            return fn(*a, **kw)
+        finally:
+            acc[key] = acc.get(key, 0.0) + time.perf_counter() - t0
+    setattr(mod, name, wrapper)
+
+
+def phases_child(job_path: str, out: str) -> None:
+    """One cold ``sixr plan JOB --out OUT`` (planner.cli.main), phase by phase; prints JSON."""
+    t_start = time.perf_counter()
+    ph: dict = {}
+    import planner.cli as cli
+    import planner.model  # noqa: F401  (what cmd_plan imports on entry)
+    import planner.outputs.files as files
+    import planner.pipeline as pipeline
+    ph["imports (cli, pipeline, job model)"] = time.perf_counter() - t_start
+    import kinematics
+    from planner.selection import candidates
+    sub: dict = {}
+    _timed(cli, "_load_job", sub, "load")
+    _timed(pipeline, "targets", sub, "targets")
+    _timed(candidates, "build", sub, "candidates")
+    _timed(kinematics, "ik", sub, "ik")
+    _timed(pipeline, "select", sub, "dp")
+    got: dict = {}
+    plan_fn, write_fn = pipeline.plan, files.write_outputs
+
+    def plan(*a, **kw):
+        p = plan_fn(*a, **kw)
+        got["plan"] = p
+        return p
+
+    import inspect
+    per_file = "seconds" in inspect.signature(write_fn).parameters      # (not in the code before issue 17)
+
+    def write_outputs(*a, **kw):
+        sec: dict = {}
+        t0 = time.perf_counter()
+        r = write_fn(*a, seconds=sec, **kw) if per_file else write_fn(*a, **kw)
+        got["write_total"] = time.perf_counter() - t0
+        got["write"] = sec if per_file else {"(all files)": got["write_total"]}
+        return r
+    pipeline.plan, files.write_outputs = plan, write_outputs
+    t0 = time.perf_counter()
+    with open(os.devnull, "w") as null:
+        stdout, sys.stdout = sys.stdout, null
+        try:
+            rc = cli.main(["plan", job_path, "--out", out])
+        finally:
+            sys.stdout = stdout
+    t_main = time.perf_counter() - t0
+    if rc != 0:
+        raise SystemExit(f"sixr plan failed ({rc})")
+    st = got["plan"].stage_seconds
+    ph["job load (TOML, validation)"] = sub["load"]
+    ph["select: targets"] = sub["targets"]
+    ph["select: candidates (IK)"] = sub["ik"]
+    ph["select: candidates (rest)"] = sub["candidates"] - sub["ik"]
+    ph["select: DP (with scipy's import)"] = sub["dp"]
+    ph["select: rest"] = st["select"] - sub["targets"] - sub["candidates"] - sub["dp"]
+    ph["timing (time law, verify)"] = st["timing"]
+    ph["program (writer, parse-back)"] = st["program"]
+    for name, s in got["write"].items():
+        ph[f"output {name}"] = s
+    accounted = sub["load"] + sum(st.values()) + got["write_total"]
+    ph["rest of the command (checks, summary)"] = t_main - accounted
+    ph["in-process total"] = time.perf_counter() - t_start
+    print(json.dumps(ph))
+
+
+def scale_child(n: int, reps: int, trace: bool) -> None:
+    """plan() of grid_job(n) after a warm-up plan; prints JSON (time, stages, RSS or tracemalloc peak)."""
+    import resource
+
+    import numpy as np
+    from bench_timing import grid_job
+
+    import kinematics
+    from planner.job import parse_job
+    from planner.pipeline import plan
+    plan(parse_job(grid_job(10)))           # imports and caches
+    job = parse_job(grid_job(n))
+    out: dict = {"n": n}
+    if trace:
+        import tracemalloc
+        tracemalloc.start()
+        plan(job)
+        out["tracemalloc_peak_mb"] = tracemalloc.get_traced_memory()[1] / 2**20
+        tracemalloc.stop()
+    else:
+        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        best = float("inf")
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            p = plan(job)
+            dt = time.perf_counter() - t0
+            if dt < best:
+                best, out["stages"] = dt, p.stage_seconds
+        out["s"] = best
+        out["rss_over_start_mb"] = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0) / 1024
+        out["samples"] = int(len(p.trajectory.t))
+        robot = p.selection.robot
+        q = np.random.default_rng(0).uniform(robot.lower, robot.upper, (n, 6))
+        fk = float("inf")
+        for _ in range(5):
+            t0 = time.perf_counter()
+            kinematics.fk(robot, q)
+            fk = min(fk, time.perf_counter() - t0)
+        out["fk_s"] = fk
+    print(json.dumps(out))
+
+
+def child(args: list[str]) -> dict:
+    res = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True)
+    if res.returncode != 0:
+        raise SystemExit(f"bench_plan.py {' '.join(args)} failed: {res.stderr}")
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--phases-child", nargs=2, metavar=("JOB", "OUT"), help=argparse.SUPPRESS)
+    ap.add_argument("--scale-child", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--reps", type=int, default=3, help=argparse.SUPPRESS)
+    ap.add_argument("--trace", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
-    from bench_timing import grid_job
-
-    from planner.job import load_job, parse_job
-    from planner.outputs.files import write_outputs
-    from planner.pipeline import plan
+    if a.phases_child:
+        phases_child(*a.phases_child)
+        return 0
+    if a.scale_child is not None:
+        scale_child(a.scale_child, a.reps, a.trace)
+        return 0
+    import numpy as np
     py = sys.executable
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}, numpy {np.__version__}")
-    base = cold([py, "-c", "pass"])
-    npy = cold([py, "-c", "import numpy"])
-    helpt = cold([py, "-m", "planner.cli", "--help"])
+    reps = 2 if a.quick else 5
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}, numpy {np.__version__}; "
+          f"every time is the best of {reps} in this run")
+    base = cold([py, "-c", "pass"], reps)
+    npy = cold([py, "-c", "import numpy"], reps)
+    helpt = cold([py, "-m", "planner.cli", "--help"], reps)
     with tempfile.TemporaryDirectory() as d:
-        plant = cold([py, "-m", "planner.cli", "plan", str(ROOT / "jobs" / "paper_box.toml"), "--out", f"{d}/o"], reps=2)
-    print(f"\n{'cold process':<34} {'s':>8} {'vs python':>10}")
+        plant = cold([py, "-m", "planner.cli", "plan", str(PAPER), "--out", f"{d}/o"], reps)
+        runs = [child(["--phases-child", str(PAPER), f"{d}/p{k}"]) for k in range(reps)]
+    print(f"\n{'cold process':<34} {'s':>8} {'vs python':>10} {'vs numpy':>9}")
     for label, t in (("python -c pass (baseline)", base), ("python -c 'import numpy'", npy), ("sixr --help", helpt),
                      ("sixr plan paper_box (all outputs)", plant)):
-        print(f"{label:<34} {t:>8.3f} {t / base:>9.1f}x")
-    n = 200 if a.quick else 1000
-    jobs = [("paper_box", load_job(ROOT / "jobs" / "paper_box.toml")), (f"grid{n}", parse_job(grid_job(n)))]
-    print(f"\n{'in-process plan()':<12} {'select ms':>10} {'timing ms':>10} {'program ms':>11} {'total ms':>9} {'write_outputs ms':>17}")
-    for name, job in jobs:
-        plan(job)   # warm: imports and caches
-        best = None
-        for _ in range(3):
-            t0 = time.perf_counter()
-            p = plan(job)
-            tot = time.perf_counter() - t0
-            if best is None or tot < best[0]:
-                best = (tot, p)
-        tot, p = best
-        with tempfile.TemporaryDirectory() as d:
-            t0 = time.perf_counter()
-            write_outputs(p, Path(d) / "o")
-            tw = time.perf_counter() - t0
-        s = p.stage_seconds
-        print(f"{name:<12} {s['select'] * 1e3:>10.1f} {s['timing'] * 1e3:>10.1f} {s['program'] * 1e3:>11.2f} "
-              f"{tot * 1e3:>9.1f} {tw * 1e3:>17.0f}")
-    print("\ntargets: cold `sixr plan` of the paper job < 2 s; in-process plan() of it < 50 ms; `sixr --help` < 0.3 s")
+        print(f"{label:<34} {t:>8.3f} {t / base:>9.1f}x {t / npy:>8.2f}x")
+
+    ph = min(runs, key=lambda r: r["in-process total"])
+    print(f"\n`sixr plan paper_box` phase by phase (the fastest of {reps} cold runs; after the interpreter's start):")
+    print(f"{'phase':<42} {'ms':>8} {'vs python':>10}")
+    for k, v in ph.items():
+        print(f"{k:<42} {v * 1e3:>8.1f} {v / base:>9.2f}x")
+
+    sizes = (10, 100, 200) if a.quick else (10, 100, 1000, 10000)
+    print(f"\n{'in-process plan()':<18} {'s':>8} {'ms/wp':>7} {'vs 10 wp':>9} {'select':>7} {'timing':>7} {'program':>8} "
+          f"{'samples':>8} {'RSS+ MB':>8} {'trace MB':>9} {'FK n s':>8} {'vs FK':>7}")
+    per10 = None
+    for n in sizes:
+        r = child(["--scale-child", str(n), "--reps", str(1 if a.quick or n >= 10000 else 3)])
+        tr = child(["--scale-child", str(n), "--trace"])
+        per = r["s"] / n
+        per10 = per10 or per
+        s = r["stages"]
+        print(f"grid {n:<13} {r['s']:>8.3f} {per * 1e3:>7.2f} {per / per10:>8.2f}x {s['select']:>7.3f} {s['timing']:>7.3f} "
+              f"{s['program']:>8.3f} {r['samples']:>8} {r['rss_over_start_mb']:>8.0f} {tr['tracemalloc_peak_mb']:>9.0f} "
+              f"{r['fk_s']:>8.4f} {r['s'] / r['fk_s']:>6.0f}x")
+    print("\ntargets (issue 17): cold `sixr plan` of the paper job <= 0.35 s with every output; plan() of 10,000 "
+          "waypoints <= 0.8 s and <= 100 MB")
     return 0
 
 

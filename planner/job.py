@@ -740,17 +740,24 @@ def targets(job: Job) -> tuple[np.ndarray, np.ndarray]:
     candidates stage samples the free rotation about it).
     """
     T_base_work = job.work_frame.matrix()
-    W = len(job.waypoints)
+    wps = job.waypoints
+    W = len(wps)
     T = np.zeros((W, 4, 4))
     has_rot = np.ones(W, dtype=bool)
-    for i, wp in enumerate(job.waypoints):
+    noa = [i for i, wp in enumerate(wps) if wp.noa is not None]
+    if noa:       # the n-o-a columns of every such waypoint at once (NOA.matrix, batched)
+        T[noa, :3, :3] = np.array([(wps[i].noa.n, wps[i].noa.o, wps[i].noa.a) for i in noa], dtype=float).transpose(0, 2, 1)
+    for i, wp in enumerate(wps):
+        if wp.noa is not None:
+            continue
         R = wp.rotation()
         if R is None:
             R = frame_with_z(np.array(wp.approach, dtype=float))
             has_rot[i] = False
         T[i, :3, :3] = R
-        T[i, :3, 3] = np.array(wp.xyz_mm) / 1000.0
-        T[i, 3, 3] = 1.0
+    if W:
+        T[:, :3, 3] = np.array([wp.xyz_mm for wp in wps], dtype=float) / 1000.0
+    T[:, 3, 3] = 1.0
     return T_base_work @ T, has_rot
 
 

@@ -167,19 +167,34 @@ def programmed_lines(traj) -> list:
 
 
 def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv: bool = True,
-                  durable: bool = False) -> list:
+                  durable: bool = False, seconds: dict | None = None) -> list:
     """Write every output into ``out_dir`` atomically: all files are built in a temporary
     directory beside it first, then renamed into place; on any error nothing is left behind.
     ``durable`` also flushes the files and the folders to the disk (fsync) before returning, for
-    a caller that then reports them as done (the service). Returns the written paths."""
+    a caller that then reports them as done (the service). ``seconds``, when given, receives the
+    wall time of each file (file name -> s, its imports included; ``commit``: the renames), for
+    the benchmarks. Returns the written paths."""
+    import time
+    clock = time.perf_counter
+    t = clock()
+
+    def lap(name: str) -> None:
+        nonlocal t
+        now = clock()
+        if seconds is not None:
+            seconds[name] = seconds.get(name, 0.0) + now - t
+        t = now
+
     from . import export
     out = Path(out_dir)
     tmp = _sibling_tmp(out)
     try:
         for name, text in p.program_files.items():
             (tmp / name).write_text(text)
+            lap(name)
         if csv:
             (tmp / "trajectory.csv").write_text(export.trajectory_csv(p.selection.robot, p.trajectory))
+            lap("trajectory.csv")
         if mcap:
             from .mcap_log import cell_shapes, mcap_plan_summary, write_mcap
             s = plan_summary(p)
@@ -189,11 +204,16 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
                        T_targets=p.selection.T_base_tcp, summary=summary,
                        start_time_ns=p.created_ns, tcp_lines=programmed_lines(p.trajectory),
                        cell=None if p.selection.cell is None else cell_shapes(p.selection.cell))
+            lap("trajectory.mcap")
         if png:
             from .plots import joints_png
             joints_png(p, tmp / "joints.png")
+            lap("joints.png")
         (tmp / "plan.json").write_text(export.plan_json(p))
-        return _commit(tmp, out, durable)
+        lap("plan.json")
+        done = _commit(tmp, out, durable)
+        lap("commit")
+        return done
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -261,9 +261,8 @@ def emit_checked_files(dialect: Dialect, program: Program) -> dict[str, str]:
             raise PostError(f"{dialect.name}: move {i} reads back as {type(got).__name__}, planned {type(want).__name__}")
         if isinstance(want, JointMove):
             axes = want.only_axes if want.only_axes is not None else range(6)
-            w = np.array([want.joints_deg[a] for a in axes])
-            g = np.array([got.joints_deg[a] for a in axes])
-            if np.any(np.abs(w - g) > PARSE_TOL_DEG) or abs(want.fj - got.fj) > 1e-9 or want.pl != got.pl:
+            wj, gj = want.joints_deg, got.joints_deg      # (plain floats: 6 values are not worth an array)
+            if any(abs(wj[a] - gj[a]) > PARSE_TOL_DEG for a in axes) or abs(want.fj - got.fj) > 1e-9 or want.pl != got.pl:
                 raise PostError(f"{dialect.name}: move {i} reads back as {got}, planned {want}")
             _check_duration(dialect, i, want, got)
         else:

@@ -155,17 +155,27 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
     margin = np.minimum(qs - robot.lower, robot.upper - qs).min(axis=1)
     bounds = np.searchsorted(wp_of, np.arange(W + 1))
     pose_bounds = np.searchsorted(owner_a, np.arange(W + 1))
+    # the pinned labels of every waypoint at once, then one gather of every field: each rung
+    # is a slice of the kept rows (same rows, same order as waypoint by waypoint)
+    keep = np.ones(len(rows), dtype=bool)
+    for i, wp in enumerate(job.waypoints):
+        if wp.pin is not None:
+            a, b = bounds[i], bounds[i + 1]
+            keep[a:b] = _pin_mask(job, i, br[a:b])
+    sl = np.flatnonzero(keep)
+    kept = np.searchsorted(sl, bounds)            # rung i is kept rows kept[i]:kept[i + 1]
+    q_k, br_k, samp_k = qs[sl], br[sl], samp_a[pose_of[sl]]
+    sin5_k, shoulder_k, elbow_k, margin_k = sin5[sl], shoulder[sl], elbow[sl], margin[sl]
     rungs: list[Rung] = []
     failed: list[tuple[int, str]] = []
     for i in range(W):
-        a, b = bounds[i], bounds[i + 1]
-        pin_ok = _pin_mask(job, i, br[a:b])
-        sl = np.arange(a, b)[pin_ok]
-        rung = Rung(q=qs[sl], branch=br[sl], sample=samp_a[pose_of[sl]], sin_theta5=sin5[sl], shoulder_m=shoulder[sl],
-                    elbow=elbow[sl], limit_margin=margin[sl], T_base_tcp=P[pose_bounds[i]:pose_bounds[i + 1]])
+        a, b = kept[i], kept[i + 1]
+        rung = Rung(q=q_k[a:b], branch=br_k[a:b], sample=samp_k[a:b], sin_theta5=sin5_k[a:b],
+                    shoulder_m=shoulder_k[a:b], elbow=elbow_k[a:b], limit_margin=margin_k[a:b],
+                    T_base_tcp=P[pose_bounds[i]:pose_bounds[i + 1]])
         rungs.append(rung)
-        if len(rung) == 0:
-            failed.append((i, _why(job, i, sol, pose_bounds[i], pose_bounds[i + 1], b > a)))
+        if b == a:
+            failed.append((i, _why(job, i, sol, pose_bounds[i], pose_bounds[i + 1], bounds[i + 1] > bounds[i])))
     return Candidates(rungs=rungs, failed=failed)
 
 
