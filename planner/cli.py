@@ -205,12 +205,20 @@ PROGRESS_MIN_WAYPOINTS = 500
 
 def cmd_plan(args) -> int:
     import time
+
+    from .outputs.plot_worker import PlotWorker
+    t0 = time.perf_counter()
+    with PlotWorker() as plotter:     # first: it imports matplotlib while this process plans
+        return _plan_with(args, plotter, t0)
+
+
+def _plan_with(args, plotter, t0: float) -> int:
+    import time
     from pathlib import Path
 
     from .model import plan_summary
     from .outputs.files import OutputError, check_out_dir, safe_folder_name, write_outputs
     from .pipeline import plan
-    t0 = time.perf_counter()
     if args.out:
         check_out_dir(args.out, "--out")      # before the work: a bad --out costs nothing
     job = _load_job(args.job)
@@ -235,7 +243,7 @@ def cmd_plan(args) -> int:
              blend=args.blend, return_home_fj=args.return_home_fj, program_timing=args.timing)
     stage(1, ": " + ", ".join(f"{k} {v:.2f} s" for k, v in p.stage_seconds.items()))
     try:
-        files = write_outputs(p, out)
+        files = write_outputs(p, out, plotter=plotter)
     except OSError as exc:      # what the check could not foresee (a full disk, a name too long)
         raise OutputError("--out", out, exc.strerror or str(exc)) from None
     stage(2)

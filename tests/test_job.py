@@ -146,3 +146,38 @@ def test_a_weight_of_the_wrong_type_is_a_422_over_http(tmp_path):
         r = c.post("/v1/plan", json={"job": {"robot": "lai6r", "profile": "mine", "weights": {"mine": {"motion": "lots"}},
                                              "waypoints": [{"xyz_mm": [400, 0, 700], "rpy_deg": [0, 180, 0]}]}})
         assert r.status_code == 422 and "weights.mine.motion: expected a number" in r.json()["detail"]
+
+
+def test_targets_batched_are_each_waypoints_own_pose():
+    """targets() builds the n-o-a rotations and the positions of all waypoints at once: each
+    pose is the work frame times the waypoint's own rotation (Waypoint.rotation) and position,
+    bit for bit, whatever mix of noa, rpy_deg, quat_wxyz and approach the job has."""
+    import numpy as np
+
+    from planner.job import frame_with_z, parse_job, targets
+    rng = np.random.default_rng(3)
+    wps = []
+    for i in range(24):
+        wp = {"xyz_mm": [float(rng.uniform(200, 300)), int(rng.integers(-100, 100)), float(rng.uniform(700, 900))]}
+        k = i % 4
+        if k == 0:
+            wp["noa"] = {"n": [0, 0, 1], "o": [0, -1, 0], "a": [1, 0, 0]}
+        elif k == 1:
+            wp["rpy_deg"] = [float(x) for x in rng.uniform(-30, 30, 3)]
+        elif k == 2:
+            q = rng.normal(size=4)
+            wp["quat_wxyz"] = [float(x) for x in q / np.linalg.norm(q)]
+        else:
+            wp["approach"] = [1.0, 0.0, 0.0]
+        wps.append(wp)
+    job = parse_job({"name": "mix", "robot": "lai6r", "work_frame": {"xyz_mm": [10, -20, 5], "rpy_deg": [0, 0, 30]},
+                     "waypoints": wps})
+    T, has_rot = targets(job)
+    W = job.work_frame.matrix()
+    for i, wp in enumerate(job.waypoints):
+        R = wp.rotation()
+        assert has_rot[i] == (R is not None)
+        Ti = np.eye(4)
+        Ti[:3, :3] = R if R is not None else frame_with_z(np.array(wp.approach, dtype=float))
+        Ti[:3, 3] = np.array(wp.xyz_mm) / 1000.0
+        assert (W @ Ti).tobytes() == T[i].tobytes(), i

@@ -167,13 +167,15 @@ def programmed_lines(traj) -> list:
 
 
 def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv: bool = True,
-                  durable: bool = False, seconds: dict | None = None) -> list:
+                  durable: bool = False, seconds: dict | None = None, plotter=None) -> list:
     """Write every output into ``out_dir`` atomically: all files are built in a temporary
     directory beside it first, then renamed into place; on any error nothing is left behind.
     ``durable`` also flushes the files and the folders to the disk (fsync) before returning, for
     a caller that then reports them as done (the service). ``seconds``, when given, receives the
     wall time of each file (file name -> s, its imports included; ``commit``: the renames), for
-    the benchmarks. Returns the written paths."""
+    the benchmarks. ``plotter``: a :class:`planner.outputs.plot_worker.PlotWorker` that draws the
+    PNG in its own process while the other files are written (the same file; when it is not
+    running, the PNG is drawn here). Returns the written paths."""
     import time
     clock = time.perf_counter
     t = clock()
@@ -189,6 +191,11 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
     out = Path(out_dir)
     tmp = _sibling_tmp(out)
     try:
+        by_worker = png and plotter is not None and plotter.ready()
+        if by_worker:
+            from .plots import joints_data
+            plotter.draw(joints_data(p), tmp / "joints.png")
+            lap("joints.png (handed over)")
         for name, text in p.program_files.items():
             (tmp / name).write_text(text)
             lap(name)
@@ -205,7 +212,10 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
                        start_time_ns=p.created_ns, tcp_lines=programmed_lines(p.trajectory),
                        cell=None if p.selection.cell is None else cell_shapes(p.selection.cell))
             lap("trajectory.mcap")
-        if png:
+        if by_worker:
+            plotter.wait()
+            lap("joints.png (waited for)")
+        elif png:
             from .plots import joints_png
             joints_png(p, tmp / "joints.png")
             lap("joints.png")

@@ -24,6 +24,15 @@ def _figure(**kw):
     return fig
 
 
+def warm() -> None:
+    """Import the drawing and load its font, without drawing anything that is kept (the plot
+    worker's start, :mod:`planner.outputs.plot_worker`)."""
+    import io
+    fig = _figure(figsize=(1, 1))
+    fig.text(0.5, 0.5, "0")
+    fig.savefig(io.BytesIO(), dpi=10, format="png")
+
+
 def _save(fig, path) -> None:
     """Write the figure as PNG through a temporary file renamed into place."""
     with atomic_path(path) as tmp:
@@ -64,31 +73,49 @@ def plot_profiles(reports, path) -> None:
 JOINTS_MARGINS = {"left": 0.08, "right": 0.986, "bottom": 0.065, "top": 0.907, "hspace": 0.09}
 
 
-def joints_png(plan, path) -> None:
-    """Joint angles over time with the moves' ends marked (the paper's Figs. 19/23/27), joint
-    velocities below, and the TCP speed with each linear move's programmed feed."""
+def joints_data(plan) -> dict:
+    """What :func:`draw_joints` plots of a plan, as plain values (arrays, lists, strings), so that
+    another process can draw it (:mod:`planner.outputs.plot_worker`): the sample times (s), the
+    joints (deg), the joint velocities (deg/s), the TCP speed (mm/s), each linear move's feed
+    (mm/s) with its start and end (s), the moves' end times and labels, the title."""
     from .export import move_rows, tcp_speeds
     traj, robot = plan.trajectory, plan.selection.robot
-    fig = _figure(figsize=(11, 9))
-    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2])
-    for j, name in enumerate(robot.joint_names):
-        ax1.plot(traj.t, np.degrees(traj.q[:, j]), lw=1.4, label=name)
-        ax2.plot(traj.t, np.degrees(traj.qd[:, j]), lw=1.2, label=name)
-    ax3.plot(traj.t, tcp_speeds(robot, traj) * 1000.0, lw=1.3, color="0.15", label="TCP speed")
     feeds = [(row["feed_mm_s"], row["start_s"], row["start_s"] + row["duration_s"]) for row in move_rows(plan)
              if "feed_mm_s" in row]
-    if feeds:                       # every linear move's feed over its duration: one collection
-        f, t0, t1 = (np.array(c) for c in zip(*feeds))
-        ax3.hlines(f, t0, t1, colors="tab:red", linestyles="--", lw=1.2, label="programmed feed (MOVL)")
     tw = traj.t[traj.waypoint_sample]
     labels = [m.replace("waypoints[", "").replace("]", "") if m != "return home" else "home" for m in traj.moves] \
         if len(traj.moves) == len(tw) else [str(k) for k in range(len(tw))]
+    return {"t": np.asarray(traj.t), "q_deg": np.degrees(traj.q), "qd_deg_s": np.degrees(traj.qd),
+            "tcp_mm_s": tcp_speeds(robot, traj) * 1000.0, "joint_names": [str(n) for n in robot.joint_names],
+            "feeds": feeds, "t_ends": np.asarray(tw), "labels": labels,
+            "title": f"{plan.selection.job.name}: {traj.mode}, cycle {traj.duration:.3f} s"}
+
+
+def joints_png(plan, path) -> None:
+    """Joint angles over time with the moves' ends marked (the paper's Figs. 19/23/27), joint
+    velocities below, and the TCP speed with each linear move's programmed feed."""
+    draw_joints(joints_data(plan), path)
+
+
+def draw_joints(d: dict, path) -> None:
+    """The joint plot of :func:`joints_data`'s ``d`` as a PNG at ``path`` (:func:`joints_png`)."""
+    t = d["t"]
+    fig = _figure(figsize=(11, 9))
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2])
+    for j, name in enumerate(d["joint_names"]):
+        ax1.plot(t, d["q_deg"][:, j], lw=1.4, label=name)
+        ax2.plot(t, d["qd_deg_s"][:, j], lw=1.2, label=name)
+    ax3.plot(t, d["tcp_mm_s"], lw=1.3, color="0.15", label="TCP speed")
+    if d["feeds"]:                  # every linear move's feed over its duration: one collection
+        f, t0, t1 = (np.array(c) for c in zip(*d["feeds"]))
+        ax3.hlines(f, t0, t1, colors="tab:red", linestyles="--", lw=1.2, label="programmed feed (MOVL)")
+    tw, labels = d["t_ends"], d["labels"]
     for ax in (ax1, ax2, ax3):      # the moves' ends: one collection per panel, full height
         ax.vlines(tw, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.75", lw=0.8, zorder=0)
     if len(tw) <= 40:
         top = ax1.get_ylim()[1]
-        for k, t in enumerate(tw):
-            ax1.annotate(labels[k], (t, top), fontsize=7, ha="center", va="bottom")
+        for k, tk in enumerate(tw):
+            ax1.annotate(labels[k], (tk, top), fontsize=7, ha="center", va="bottom")
     ax1.set_ylabel("joint angle (deg)")
     ax2.set_ylabel("joint velocity (deg/s)")
     ax3.set_ylabel("TCP speed (mm/s)")
@@ -97,6 +124,6 @@ def joints_png(plan, path) -> None:
     ax3.legend(fontsize=8, loc="upper right")
     for ax in (ax1, ax2, ax3):
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{plan.selection.job.name}: {traj.mode}, cycle {traj.duration:.3f} s", y=0.995)
+    fig.suptitle(d["title"], y=0.995)
     fig.subplots_adjust(**JOINTS_MARGINS)
     _save(fig, path)

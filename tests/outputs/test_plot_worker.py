@@ -1,0 +1,82 @@
+"""The joint plot drawn by the helper process (planner.outputs.plot_worker) is the in-process
+one, byte for byte; its failures fail the output set; without it the PNG is drawn in-process;
+write_outputs reports each file's time when asked."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner.job import load_job
+from planner.outputs import plots
+from planner.outputs.files import write_outputs
+from planner.outputs.plot_worker import PlotWorker
+from planner.pipeline import plan
+
+JOB = Path(__file__).resolve().parents[2] / "experiments" / "jobs" / "paper_box.toml"
+
+
+@pytest.fixture(scope="module")
+def paper_plan():
+    return plan(load_job(JOB))
+
+
+def test_worker_png_is_the_in_process_png_byte_for_byte(paper_plan, tmp_path):
+    plots.joints_png(paper_plan, tmp_path / "here.png")
+    with PlotWorker() as w:
+        assert w.ready()
+        files = write_outputs(paper_plan, tmp_path / "o", plotter=w)
+        req = w._req
+    assert req is not None and not Path(req).exists()        # the request's pickle is removed
+    here = (tmp_path / "here.png").read_bytes()
+    assert (tmp_path / "o" / "joints.png").read_bytes() == here
+    assert here[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(f.name for f in files) == ["joints.png", "plan.json", "program.nc", "trajectory.csv", "trajectory.mcap"]
+
+
+def test_joints_data_is_what_the_plan_says(paper_plan):
+    d = plots.joints_data(paper_plan)
+    traj = paper_plan.trajectory
+    assert np.array_equal(d["t"], traj.t)
+    assert np.allclose(d["q_deg"], traj.q * 180.0 / np.pi, rtol=0, atol=1e-12)
+    assert np.allclose(d["qd_deg_s"], traj.qd * 180.0 / np.pi, rtol=0, atol=1e-12)
+    # TCP speed from a finite difference of the TCP positions (forward kinematics), independent of tcp_velocity
+    import kinematics
+    p = kinematics.fk(paper_plan.selection.robot, traj.q)[:, :3, 3] * 1000.0
+    fd = np.linalg.norm(np.gradient(p, traj.t, axis=0), axis=1)
+    assert np.max(np.abs(fd[2:-2] - d["tcp_mm_s"][2:-2])) < 0.02 * max(1.0, float(fd.max()))
+    assert len(d["t_ends"]) == len(d["labels"]) == len(traj.waypoint_sample)
+    assert d["labels"][-1] == "home" and d["labels"][0] == "0"
+    assert d["feeds"] == []                  # the paper job has no linear move
+
+
+def test_a_failing_worker_fails_the_set_and_leaves_nothing(paper_plan, tmp_path, monkeypatch):
+    bad = dict(plots.joints_data(paper_plan), q_deg=np.zeros((3, 2)))     # cannot be plotted: wrong shape
+    monkeypatch.setattr(plots, "joints_data", lambda p: bad)
+    with PlotWorker() as w:
+        with pytest.raises(RuntimeError, match="plot worker failed"):
+            write_outputs(paper_plan, tmp_path / "o", plotter=w)
+    assert not (tmp_path / "o").exists()
+    assert [x.name for x in tmp_path.iterdir()] == []       # no temporary folder either
+
+
+def test_a_dead_worker_means_the_png_is_drawn_here(paper_plan, tmp_path):
+    w = PlotWorker()
+    w.close()                                # stopped before any request
+    assert not w.ready()
+    write_outputs(paper_plan, tmp_path / "o", plotter=w)
+    plots.joints_png(paper_plan, tmp_path / "here.png")
+    assert (tmp_path / "o" / "joints.png").read_bytes() == (tmp_path / "here.png").read_bytes()
+
+
+def test_an_unused_worker_is_stopped():
+    with PlotWorker() as w:
+        proc = w.proc
+    assert proc is not None and proc.returncode is not None
+
+
+def test_write_outputs_reports_each_files_seconds(paper_plan, tmp_path):
+    sec: dict = {}
+    write_outputs(paper_plan, tmp_path / "o", seconds=sec)
+    assert set(sec) == {"program.nc", "trajectory.csv", "trajectory.mcap", "joints.png", "plan.json", "commit"}
+    assert all(v >= 0.0 for v in sec.values())
