@@ -35,14 +35,25 @@ sys.path.insert(0, str(ROOT))
 PAPER = ROOT / "jobs" / "paper_box.toml"
 
 
-def cold(args: list[str], reps: int = 3) -> float:
-    best = float("inf")
+CPU = {}     # command label -> best CPU seconds (user + system, the process and what it waited for)
+
+
+def cold(args: list[str], reps: int = 3, label: str | None = None) -> float:
+    """Best wall time of ``reps`` runs of ``args``; the best CPU time goes to ``CPU[label]``. On a
+    machine shared with other work the CPU time is the steadier figure (it does not count waiting
+    for a core), the wall time the one a user sees (it counts a second core's help)."""
+    import resource
+    best, best_cpu = float("inf"), float("inf")
     for _ in range(reps):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         res = subprocess.run(args, capture_output=True, text=True)
         best = min(best, time.perf_counter() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        best_cpu = min(best_cpu, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
         if res.returncode != 0:
             raise SystemExit(f"{' '.join(args)} failed: {res.stderr}")
+    CPU[label or " ".join(args)] = best_cpu
     return best
 
 
@@ -190,16 +201,30 @@ def main(argv=None) -> int:
     reps = 2 if a.quick else 5
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}, numpy {np.__version__}; "
           f"every time is the best of {reps} in this run")
-    base = cold([py, "-c", "pass"], reps)
-    npy = cold([py, "-c", "import numpy"], reps)
-    helpt = cold([py, "-m", "planner.cli", "--help"], reps)
+    L = ("python -c pass (baseline)", "python -c 'import numpy'", "sixr --help", "sixr plan paper_box (all outputs)",
+         "  PNG by the plot worker (forced)", "  PNG drawn in-process (forced)")
+    base = cold([py, "-c", "pass"], reps, L[0])
+    npy = cold([py, "-c", "import numpy"], reps, L[1])
+    helpt = cold([py, "-m", "planner.cli", "--help"], reps, L[2])
+    import importlib.util
+    rows = [(L[0], base), (L[1], npy), (L[2], helpt)]
     with tempfile.TemporaryDirectory() as d:
-        plant = cold([py, "-m", "planner.cli", "plan", str(PAPER), "--out", f"{d}/o"], reps)
+        rows.append((L[3], cold([py, "-m", "planner.cli", "plan", str(PAPER), "--out", f"{d}/o"], reps, L[3])))
+        if importlib.util.find_spec("planner.outputs.plot_worker") is not None:
+            from planner.outputs.plot_worker import second_core_free
+            print(f"(the plot worker: {'used' if second_core_free() else 'not used'} by sixr plan at this load, "
+                  f"{os.getloadavg()[0]:.1f}; both ways forced below)")
+            # the same command with the PNG drawn by the plot worker, and in the planning process
+            for k, free in ((4, "True"), (5, "False")):
+                forced = (f"import sys; from planner.outputs import plot_worker as w; w.second_core_free = lambda: {free}; "
+                          "from planner.cli import main; sys.exit(main(sys.argv[1:]))")
+                rows.append((L[k], cold([py, "-c", forced, "plan", str(PAPER), "--out", f"{d}/f{k}"], reps, L[k])))
         runs = [child(["--phases-child", str(PAPER), f"{d}/p{k}"]) for k in range(reps)]
-    print(f"\n{'cold process':<34} {'s':>8} {'vs python':>10} {'vs numpy':>9}")
-    for label, t in (("python -c pass (baseline)", base), ("python -c 'import numpy'", npy), ("sixr --help", helpt),
-                     ("sixr plan paper_box (all outputs)", plant)):
-        print(f"{label:<34} {t:>8.3f} {t / base:>9.1f}x {t / npy:>8.2f}x")
+    cb, cn = CPU[L[0]], CPU[L[1]]
+    print(f"\n{'cold process':<34} {'wall s':>8} {'vs python':>10} {'vs numpy':>9} {'CPU s':>8} {'vs python':>10} {'vs numpy':>9}")
+    for label, t in rows:
+        c = CPU[label]
+        print(f"{label:<34} {t:>8.3f} {t / base:>9.1f}x {t / npy:>8.2f}x {c:>8.3f} {c / cb:>9.1f}x {c / cn:>8.2f}x")
 
     ph = min(runs, key=lambda r: r["in-process total"])
     print(f"\n`sixr plan paper_box` phase by phase (the fastest of {reps} cold runs; after the interpreter's start):")

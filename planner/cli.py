@@ -206,10 +206,15 @@ PROGRESS_MIN_WAYPOINTS = 500
 def cmd_plan(args) -> int:
     import time
 
-    from .outputs.plot_worker import PlotWorker
+    from .outputs.plot_worker import PlotWorker, second_core_free
     t0 = time.perf_counter()
-    with PlotWorker() as plotter:     # first: it imports matplotlib while this process plans
+    # first: a helper that imports matplotlib while this process plans, when a core is free for it
+    plotter = PlotWorker() if second_core_free() else None
+    try:
         return _plan_with(args, plotter, t0)
+    finally:
+        if plotter is not None:
+            plotter.close()
 
 
 def _plan_with(args, plotter, t0: float) -> int:

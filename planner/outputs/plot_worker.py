@@ -14,7 +14,9 @@ line on its standard output, ``ok`` or the error.
 first, writes the other files meanwhile and waits for the PNG before it commits the set; a
 worker's error fails the set as an in-process error would (nothing is left). A worker that could
 not start, or that died, draws nothing: the caller draws in-process instead
-(:meth:`PlotWorker.ready`), so the PNG never depends on the helper.
+(:meth:`PlotWorker.ready`), so the PNG never depends on the helper. ``sixr plan`` starts one only
+when a second core is free (:func:`second_core_free`): on a busy machine the helper's own start
+(an interpreter and numpy) costs more than the overlap gains.
 """
 
 from __future__ import annotations
@@ -24,6 +26,23 @@ import pickle
 import subprocess
 import sys
 import tempfile
+
+
+def second_core_free() -> bool:
+    """Whether a helper would run beside this process rather than take turns with it: this
+    process may run on two CPUs or more and the machine's load (1-minute average) leaves one of
+    them idle. The helper costs CPU of its own (an interpreter, numpy: 0.1-0.2 s), which a busy
+    machine pays in wall time too; :func:`planner.cli.cmd_plan` draws in-process then. Either way
+    the PNG is the same file."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cpus = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return False
+    return cpus >= 2 and load <= cpus - 1
 
 
 class PlotWorker:

@@ -80,3 +80,17 @@ def test_write_outputs_reports_each_files_seconds(paper_plan, tmp_path):
     write_outputs(paper_plan, tmp_path / "o", seconds=sec)
     assert set(sec) == {"program.nc", "trajectory.csv", "trajectory.mcap", "joints.png", "plan.json", "commit"}
     assert all(v >= 0.0 for v in sec.values())
+
+
+def test_second_core_free_follows_the_cpus_and_the_load(monkeypatch):
+    import os
+
+    from planner.outputs import plot_worker
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.4, 0.0, 0.0))
+    assert plot_worker.second_core_free()
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.5, 0.0, 0.0))      # both cores busy on average
+    assert not plot_worker.second_core_free()
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    assert not plot_worker.second_core_free()                            # one CPU: nothing to overlap on
