@@ -744,9 +744,9 @@ def targets(job: Job) -> tuple[np.ndarray, np.ndarray]:
     W = len(wps)
     T = np.zeros((W, 4, 4))
     has_rot = np.ones(W, dtype=bool)
-    noa = [i for i, wp in enumerate(wps) if wp.noa is not None]
-    if noa:       # the n-o-a columns of every such waypoint at once (NOA.matrix, batched)
-        T[noa, :3, :3] = np.array([(wps[i].noa.n, wps[i].noa.o, wps[i].noa.a) for i in noa], dtype=float).transpose(0, 2, 1)
+    noa = [(i, wp.noa) for i, wp in enumerate(wps) if wp.noa is not None]
+    if noa:       # the n-o-a columns of every such waypoint at once (Noa.matrix, batched)
+        T[[i for i, _ in noa], :3, :3] = np.array([(v.n, v.o, v.a) for _, v in noa], dtype=np.float64).transpose(0, 2, 1)
     for i, wp in enumerate(wps):
         if wp.noa is not None:
             continue
