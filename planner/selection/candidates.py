@@ -125,21 +125,17 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
     """
     W = T_base_tcp.shape[0]
     check_samples(job, has_rotation, kinematics.ik_branches(robot))
-    # all poses of all waypoints in one batched IK call
-    poses, owner, samp = [], [], []
-    for i in range(W):
-        if has_rotation[i]:
-            poses.append(T_base_tcp[i][None])
-            owner.append(np.array([i]))
-            samp.append(np.array([0]))
-        else:
-            Ts = sample_about_z(T_base_tcp[i], job.sampling.approach_step_deg)
-            poses.append(Ts)
-            owner.append(np.full(len(Ts), i))
-            samp.append(np.arange(len(Ts)))
-    P = np.concatenate(poses)
-    owner_a = np.concatenate(owner)
-    samp_a = np.concatenate(samp)
+    # all poses of all waypoints in one batched IK call: a full orientation is one pose (sample
+    # 0), an approach-only waypoint its samples about the tool axis, in waypoint order
+    has_rotation = np.asarray(has_rotation, dtype=bool)
+    counts = np.where(has_rotation, 1, n_samples(job.sampling.approach_step_deg))
+    first = np.cumsum(counts) - counts           # each waypoint's first pose
+    owner_a = np.repeat(np.arange(W), counts)
+    samp_a = np.arange(len(owner_a)) - first[owner_a]
+    P = np.empty((len(owner_a), 4, 4))
+    P[first[has_rotation]] = T_base_tcp[has_rotation]
+    for i in np.flatnonzero(~has_rotation):
+        P[first[i]:first[i] + counts[i]] = sample_about_z(T_base_tcp[i], job.sampling.approach_step_deg)
     sol = kinematics.ik(robot, P, q_ref=q_ref, check=True)
     q = np.where(np.isnan(sol.q), 0.0, sol.q).reshape(-1, 6)
     within = sol.within_limits.reshape(-1)

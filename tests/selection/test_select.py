@@ -320,3 +320,52 @@ def test_default_approach_step_is_within_the_limit(name):
         {"xyz_mm": list(T[:3, 3] * 1000), "approach": list(T[:3, 2])}]})
     rep = run_selection(job, "uniform")
     assert rep.selection.status == "ok" and len(rep.candidates.rungs[0]) <= C.MAX_CANDIDATES
+
+
+def test_candidates_of_a_mixed_job_reach_their_targets_with_their_pins_and_samples():
+    """candidates.build gathers every waypoint's rows at once (issue 17): on a job mixing full
+    orientations, approach-only waypoints and pins, every candidate reaches its own waypoint's
+    pose (FK), sample ``k`` is the k-th rotation about the tool axis, the pins hold, and each
+    rung has every 2*pi variant inside the limits of the FK-checked IK solutions that pass its
+    pins (counted by brute force over the shifts)."""
+    import math
+
+    from planner.job import resolve_robot, start_joints, targets
+    from kinematics.labels import BRANCH_LABELS
+    rng = np.random.default_rng(11)
+    wps = []
+    for i in range(12):
+        wp = {"xyz_mm": [float(rng.uniform(230, 300)), float(rng.uniform(-120, 120)), float(rng.uniform(760, 880))]}
+        if i % 3 == 2:
+            wp["approach"] = [1.0, 0.0, 0.0]
+        else:
+            wp["noa"] = {"n": [0, 0, 1], "o": [0, -1, 0], "a": [1, 0, 0]}
+        if i % 4 == 1:
+            wp["pin"] = {"elbow": "up"}
+        wps.append(wp)
+    job = parse_job({"name": "mix", "robot": "lai6r", "tool": {"length_mm": 10}, "sampling": {"approach_step_deg": 30},
+                     "waypoints": wps})
+    robot = resolve_robot(job)
+    T, has_rot = targets(job)
+    cands = C.build(job, robot, T, has_rot, start_joints(job, robot))
+    assert not cands.failed
+    for i, (rung, wp) in enumerate(zip(cands.rungs, job.waypoints)):
+        S = 1 if has_rot[i] else C.n_samples(30)
+        assert len(rung.T_base_tcp) == S and np.allclose(rung.T_base_tcp, C.sample_about_z(T[i], 30 if S > 1 else 360))
+        assert len(rung) > 0 and set(np.unique(rung.sample)) <= set(range(S))
+        reach = kinematics.fk(robot, rung.q)
+        assert np.allclose(reach, rung.T_base_tcp[rung.sample], atol=1e-9)
+        if wp.pin is not None:
+            assert all(BRANCH_LABELS[int(b)].elbow == "up" for b in rung.branch)
+        # brute force: the in-limit 2*pi shifts of each FK-checked solution that passes the pins
+        sol = kinematics.ik(robot, rung.T_base_tcp, q_ref=start_joints(job, robot), check=True)
+        want = 0
+        for s in range(S):
+            for k in range(sol.q.shape[1]):
+                if not sol.within_limits[s, k] or (wp.pin is not None and BRANCH_LABELS[int(sol.label_index[s, k])].elbow != "up"):
+                    continue
+                per_joint = [sum(1 for m in range(-3, 4)
+                                 if robot.lower[j] - 1e-9 <= sol.q[s, k, j] + 2 * math.pi * m <= robot.upper[j] + 1e-9)
+                             for j in range(6)]
+                want += math.prod(per_joint)
+        assert len(rung) == want, i
