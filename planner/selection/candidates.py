@@ -172,7 +172,11 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
         rungs.append(rung)
         if b == a:
             failed.append((i, _why(job, i, sol, pose_bounds[i], pose_bounds[i + 1], bounds[i + 1] > bounds[i])))
-    return Candidates(rungs=rungs, failed=failed)
+    out = Candidates(rungs=rungs, failed=failed)
+    if W:       # the rungs are consecutive slices of the gathered fields: those are ``flat``, not a copy of them
+        out.__dict__["flat"] = {"q": q_k, "branch": br_k, "sin_theta5": sin5_k, "shoulder_m": shoulder_k, "elbow": elbow_k,
+                                "limit_margin": margin_k, "offsets": kept}
+    return out
 
 
 def _where(job: Job, i: int) -> str:

@@ -369,3 +369,21 @@ def test_candidates_of_a_mixed_job_reach_their_targets_with_their_pins_and_sampl
                              for j in range(6)]
                 want += math.prod(per_joint)
         assert len(rung) == want, i
+
+
+def test_candidates_flat_is_the_concatenation_of_the_rungs():
+    """build() hands its gathered fields over as ``Candidates.flat`` (no second copy): they are
+    the rungs' fields end to end, with the offsets of each rung, as the concatenation gives them."""
+    from planner.job import resolve_robot, start_joints, targets
+    job = parse_job({
+        "name": "f", "robot": "lai6r", "tool": {"length_mm": 10},
+        "waypoints": [{"xyz_mm": [270.0, float(y), 830.0], "noa": {"n": [0, 0, 1], "o": [0, -1, 0], "a": [1, 0, 0]},
+                       **({"pin": {"wrist": "flip"}} if y > 0 else {})} for y in (-100, -50, 0, 50, 100)]})
+    robot = resolve_robot(job)
+    T, has_rot = targets(job)
+    c = C.build(job, robot, T, has_rot, start_joints(job, robot))
+    fresh = C.Candidates(rungs=c.rungs, failed=c.failed).flat     # computed by concatenation
+    got = c.flat
+    assert set(got) == set(fresh)
+    for k in fresh:
+        assert got[k].dtype == fresh[k].dtype and np.array_equal(got[k], fresh[k]), k
