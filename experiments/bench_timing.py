@@ -99,7 +99,81 @@ def main(argv=None) -> int:
     print(f"\ncasadi-optimised blending slower than the heuristic on: {worse or 'no job'} "
           f"({len(jobs) + tried} jobs tried; the optimised velocities are kept only when ruckig's cycle is not longer)")
     linear_rows(n_big)
+    speed_rows(n_big)
     return 0
+
+
+def plain_ruckig_loop(robot, path: np.ndarray, fj: np.ndarray, dt: float) -> float:
+    """The floor a ptp time law can reach: one Ruckig object, one rest-to-rest phase-synchronised
+    ``calculate`` per move on the same points and limits, nothing else (no profiles read, no
+    sampling, no verification). Returns the sum of the durations."""
+    from ruckig import DurationDiscretization, InputParameter, Ruckig, Synchronization
+    from ruckig import Trajectory as RTrajectory
+    otg, inp, tr = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
+    inp.synchronization = Synchronization.Phase
+    inp.duration_discretization = DurationDiscretization.Continuous
+    zero = [0.0] * 6
+    vel, acc, jerk = (np.asarray(x) for x in (robot.max_vel, robot.max_acc, robot.max_jerk))
+    total = 0.0
+    for i in range(len(path) - 1):
+        s = fj[i] / 100.0
+        inp.current_position, inp.target_position = path[i].tolist(), path[i + 1].tolist()
+        inp.current_velocity = inp.current_acceleration = inp.target_velocity = inp.target_acceleration = zero
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = (vel * s).tolist(), (acc * s * s).tolist(), \
+            (jerk * s ** 3).tolist()
+        otg.calculate(inp, tr)
+        total += tr.duration
+    return total
+
+
+def plain_toppra(robot, path: np.ndarray, fj: np.ndarray):
+    """toppra alone on the smooth law's problem: the same spline, grid, velocity, acceleration and
+    torque limits (first margin), torques from pinocchio's RNEA one point at a time, as toppra's
+    own examples do; no re-sampling, no verification."""
+    import pinocchio as pin
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    from kinematics.pinocchio_model import build_model
+    from planner.timing.limits import move_limits
+    from planner.timing.smooth import GRID_PER_SEGMENT, MARGINS, _within_limits_path
+    _, _, spline, s = _within_limits_path(robot, path)
+    grid = np.unique(np.concatenate([np.linspace(s[i], s[i + 1], GRID_PER_SEGMENT + 1) for i in range(len(s) - 1)]))
+    lim, m = move_limits(robot, float(np.min(fj))), MARGINS[0]
+    model, _ = build_model(robot)
+    data = model.createData()
+    M = np.asarray(robot.chain.joint_map)
+    tl = np.asarray(robot.max_torque) * m
+    interp = constraint.DiscretizationType.Interpolation
+    cons = [constraint.JointVelocityConstraint(np.column_stack([-lim.vel, lim.vel]) * m),
+            constraint.JointAccelerationConstraint(np.column_stack([-lim.acc, lim.acc]) * m, discretization_scheme=interp),
+            constraint.JointTorqueConstraint(lambda q, qd, qdd: M.T @ pin.rnea(model, data, M @ q, M @ qd, M @ qdd),
+                                             np.column_stack([-tl, tl]), np.zeros(6), discretization_scheme=interp)]
+    out = algo.TOPPRA(cons, spline, gridpoints=grid, parametrizer="ParametrizeConstAccel").compute_trajectory(0.0, 0.0)
+    return out.duration
+
+
+def speed_rows(n: int, reps: int = 5) -> None:
+    """Issue 17: the time laws against their bare engines on the grid job's selected path, in the
+    same run (best of ``reps``): (a) ``time_ptp`` (pl = 0, and blended at the job's pl) against
+    :func:`plain_ruckig_loop` (the rest-to-rest loop, for both rows: a blended move is one ruckig
+    call too); target <= 5x. (b) ``time_path(mode="smooth")`` with torque limits (verification
+    included) against :func:`plain_toppra`; target <= 1.3x."""
+    from planner.timing.ptp import time_ptp
+    rep = run_selection(parse_job(grid_job(n)), "paper")
+    robot, path = rep.robot, np.vstack([rep.q_start, rep.selection.q])
+    fj = np.array([w.fj for w in rep.job.waypoints], float)
+    pl = np.array([w.pl for w in rep.job.waypoints])
+    _, t_loop = best(lambda: plain_ruckig_loop(robot, path, fj, 0.004), reps)
+    print(f"\n{'issue 17 row':<44} {'ms':>8} {'baseline ms':>12} {'ratio':>7}  target")
+    for label, plv in (("time_ptp pl=0", np.zeros_like(pl)), ("time_ptp blended (job pl)", pl)):
+        _, t = best(lambda plv=plv: time_ptp(robot, path, fj, plv, 0.004), reps)
+        print(f"{label + f' ({n} moves) / plain ruckig loop':<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} "
+              f"{t / t_loop:>6.1f}x  <= 5x")
+    d_plain, t_plain = best(lambda: plain_toppra(robot, path, fj), max(2, reps // 2))
+    tr, t_smooth = best(lambda: time_path(robot, path, fj, pl, mode="smooth"), max(2, reps // 2))
+    print(f"{'smooth+torque (verified) / plain toppra':<44} {t_smooth * 1e3:>8.2f} {t_plain * 1e3:>12.2f} "
+          f"{t_smooth / t_plain:>6.2f}x  <= 1.3x  (cycle {tr.duration:.3f} s, toppra alone {d_plain:.3f} s)")
 
 
 def linear_rows(n: int) -> None:

@@ -14,6 +14,7 @@ falls back to time synchronisation: a blended move is not a straight line (that 
 from __future__ import annotations
 
 import math
+import threading
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -38,37 +39,105 @@ def ruckig_segment(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0=None) -> Phase
     at_rest = not np.any(v0) and not np.any(v1) and (a0 is None or not np.any(a0))
     seg = _ruckig(q0, v0, q1, v1, lim, dt, a0, discrete=not at_rest)
     if at_rest:
-        n = int(math.ceil(seg.duration / dt - 1e-9))     # 0 for a move of zero length: zero duration
+        n = _whole_periods(seg.duration, dt)     # 0 for a move of zero length: zero duration
         if n > 0:
             seg = seg.stretched(n * dt)
     return seg
 
 
-def _ruckig(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool) -> PhaseSegment:
-    from ruckig import DurationDiscretization, InputParameter, Result, Ruckig, RuckigError, Synchronization
-    from ruckig import Trajectory as RTrajectory
+_ENGINES = threading.local()   # per thread: dt -> (Ruckig, InputParameter, Trajectory), reused
 
-    otg = Ruckig(6, dt)
-    inp = InputParameter(6)
-    inp.current_position = list(map(float, q0))
-    inp.current_velocity = list(map(float, v0))
-    inp.current_acceleration = [0.0] * 6 if a0 is None else list(map(float, a0))
-    inp.target_position = list(map(float, q1))
-    inp.target_velocity = list(map(float, v1))
-    inp.target_acceleration = [0.0] * 6
+
+def _engine(dt: float):
+    """One ruckig object set per control period (and thread), reused for every move: building
+    them costs more than the calculation. ``calculate`` keeps no state between calls, and every
+    field a move uses is set before each one."""
+    cache = getattr(_ENGINES, "by_dt", None)
+    if cache is None:
+        cache = _ENGINES.by_dt = {}
+    eng = cache.get(dt)
+    if eng is None:
+        from ruckig import InputParameter, Ruckig, Synchronization
+        from ruckig import Trajectory as RTrajectory
+        inp = InputParameter(6)
+        inp.synchronization = Synchronization.Phase
+        eng = cache[dt] = (Ruckig(6, dt), inp, RTrajectory(6))
+    return eng
+
+
+def _calculate(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool):
+    """ruckig's calculation of one move on the reused objects; returns its Trajectory (valid until
+    the next call)."""
+    from ruckig import DurationDiscretization, Result, RuckigError
+    otg, inp, traj = _engine(dt)
+    inp.current_position = np.asarray(q0, dtype=float).tolist()
+    inp.current_velocity = np.asarray(v0, dtype=float).tolist()
+    inp.current_acceleration = _ZERO6 if a0 is None else np.asarray(a0, dtype=float).tolist()
+    inp.target_position = np.asarray(q1, dtype=float).tolist()
+    inp.target_velocity = np.asarray(v1, dtype=float).tolist()
+    inp.target_acceleration = _ZERO6
     inp.max_velocity = lim.vel.tolist()
     inp.max_acceleration = lim.acc.tolist()
     inp.max_jerk = lim.jerk.tolist()
-    inp.synchronization = Synchronization.Phase
     inp.duration_discretization = DurationDiscretization.Discrete if discrete else DurationDiscretization.Continuous
-    traj = RTrajectory(6)
     try:
         res = otg.calculate(inp, traj)
     except RuckigError as exc:   # ruckig raises for invalid input instead of returning an error
         raise TimingError(f"ruckig rejected the move: {exc}") from None
     if res != Result.Working and res != Result.Finished:
         raise TimingError(f"ruckig could not compute the move: {res}")
-    return phase_segment(traj)
+    return traj
+
+
+_ZERO6 = [0.0] * 6
+
+
+def _ruckig(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool) -> PhaseSegment:
+    return phase_segment(_calculate(q0, v0, q1, v1, lim, dt, a0, discrete))
+
+
+def _whole_periods(duration: float, dt: float) -> int:
+    """The number of control periods a rest-to-rest move of continuous ``duration`` is stretched to
+    (0 for a move of zero length: it keeps its zero duration)."""
+    return int(math.ceil(duration / dt - 1e-9))
+
+
+def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
+    """Durations (s) of the rest-to-rest phase-synchronised moves ``q_from[n] -> q_to[n]``.
+
+    Exactly ``ruckig_segment(q_from[n], 0, q_to[n], 0, move_limits(robot, fj[n]), dt).duration``
+    (the continuous duration stretched to whole control periods), from one reused ruckig object
+    and without reading the profiles.
+
+    Parameters
+    ----------
+    q_from, q_to : (N, 6)
+        Controller joints, rad.
+    fj : float or (N,)
+        Joint feed of each move, percent.
+    dt : float
+        Control period, s.
+    """
+    q_from, q_to = (np.asarray(x, dtype=float).reshape(-1, 6) for x in (q_from, q_to))
+    if len(q_from) != len(q_to):
+        raise TimingError(f"stop_durations: q_from has {len(q_from)} moves, q_to {len(q_to)}")
+    fjs = np.broadcast_to(np.asarray(fj, dtype=float), (len(q_from),))
+    by_fj: dict[float, MoveLimits] = {}
+    for f in map(float, fjs):
+        if f not in by_fj:
+            by_fj[f] = move_limits(robot, f)
+    return _stop_durations(q_from, q_to, [by_fj[float(f)] for f in fjs], dt)
+
+
+def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
+    """:func:`stop_durations` with each move's limits given."""
+    zero = np.zeros(6)
+    out = np.empty(len(q_from))
+    for n in range(len(q_from)):
+        d = float(_calculate(q_from[n], zero, q_to[n], zero, limits[n], dt, None, False).duration)
+        k = _whole_periods(d, dt)
+        out[n] = float(k * dt) if k > 0 else d
+    return out
 
 
 def passing_velocities(q_path: np.ndarray, durations_stop: np.ndarray, limits: list[MoveLimits], pl) -> np.ndarray:
@@ -130,9 +199,10 @@ def time_ptp(robot, q_path: np.ndarray, fj, pl, dt: float = 0.004, blend: str = 
             line_notes.append(f"waypoints[{i}]: the feed {seg.line.feed * 1e3:g} mm/s is not reached from {sd.from_mm:.1f} to "
                          f"{sd.to_mm:.1f} mm along the line: down to {sd.speed_mm_s:.1f} mm/s at {sd.at_mm:.1f} mm "
                          f"({sd.why} limit)")
-    stop: list[LinearSegment | PhaseSegment] = [
-        linear[i] if i in linear else
-        ruckig_segment(q_path[i], np.zeros(6), q_path[i + 1], np.zeros(6), limits[i], dt) for i in range(W)]
+    # the ruckig stop segments are built only where they are used (one ruckig pass per move): all
+    # of them when nothing blends; else only their durations (for the passing velocities) and,
+    # inside _blended, a stop segment where a move starts and ends at rest
+    stop: list[LinearSegment | PhaseSegment | None] = [linear.get(i) for i in range(W)]
     radius = {i: corner_radius(lines, corners, i) for i in corners}
     overlaps = {}
     for i in sorted(corners):
@@ -148,11 +218,16 @@ def time_ptp(robot, q_path: np.ndarray, fj, pl, dt: float = 0.004, blend: str = 
         if i not in overlaps:
             pl[i] = 0
     if not any(pl[i] > 0 and i not in overlaps for i in range(W - 1)):     # no joint move passes a waypoint
-        segments = stop
+        zero = np.zeros(6)
+        segments = [s if s is not None else ruckig_segment(q_path[i], zero, q_path[i + 1], zero, limits[i], dt)
+                    for i, s in enumerate(stop)]
     else:
         if blend not in BLENDS:
             raise TimingError(f"blend: expected {' or '.join(map(repr, BLENDS))}, got {blend!r}")
-        v = passing_velocities(q_path, np.array([s.duration for s in stop]), limits, pl)
+        joint = [i for i in range(W) if stop[i] is None]
+        d_stop = np.array([s.duration if s is not None else 0.0 for s in stop])
+        d_stop[joint] = _stop_durations(q_path[joint], q_path[[i + 1 for i in joint]], [limits[i] for i in joint], dt)
+        v = passing_velocities(q_path, d_stop, limits, pl)
         segments, stopped = _blended(q_path, v, limits, dt, notes, stop, lines)
         if blend == "optimal":
             from .blend_opt import optimal_passing_velocities
@@ -197,4 +272,4 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     return segments, stopped
 
 
-__all__ = ["time_ptp", "ruckig_segment", "passing_velocities", "TimingError"]
+__all__ = ["time_ptp", "ruckig_segment", "stop_durations", "passing_velocities", "TimingError"]

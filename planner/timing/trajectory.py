@@ -94,13 +94,17 @@ class PhaseSegment:
 
 def phase_segment(traj) -> PhaseSegment:
     """A ruckig ``Trajectory``'s per-joint profiles (brake pre-phases included) as one PhaseSegment."""
+    profiles = traj.profiles[0]          # one copy of ruckig's profiles (each access copies them all)
+    brakes = [pr.brake for pr in profiles]
+    if not any(b.duration > 0 for b in brakes):     # the common case: 7 phases on every joint
+        return PhaseSegment(duration=float(traj.duration), t=np.array([pr.t for pr in profiles]),
+                            p=np.array([pr.p for pr in profiles]), v=np.array([pr.v for pr in profiles]),
+                            a=np.array([pr.a for pr in profiles]), j=np.array([pr.j for pr in profiles]))
     rows = []
-    n = len(traj.profiles[0])
-    for d in range(n):
-        pr = traj.profiles[0][d]
+    n = len(profiles)
+    for pr, b in zip(profiles, brakes):
         t, j = list(pr.t), list(pr.j)
         p, v, a = list(pr.p), list(pr.v), list(pr.a)
-        b = pr.brake
         if b.duration > 0:
             t, j = list(b.t) + t, list(b.j) + j
             p, v, a = list(b.p) + p, list(b.v) + v, list(b.a) + a
