@@ -97,9 +97,9 @@ def phase_segment(traj) -> PhaseSegment:
     profiles = traj.profiles[0]          # one copy of ruckig's profiles (each access copies them all)
     brakes = [pr.brake for pr in profiles]
     if not any(b.duration > 0 for b in brakes):     # the common case: 7 phases on every joint
-        return PhaseSegment(duration=float(traj.duration), t=np.array([pr.t for pr in profiles]),
-                            p=np.array([pr.p for pr in profiles]), v=np.array([pr.v for pr in profiles]),
-                            a=np.array([pr.a for pr in profiles]), j=np.array([pr.j for pr in profiles]))
+        X = np.array([pr.t + pr.j + pr.p + pr.v + pr.a for pr in profiles])     # one conversion: (n, 7 + 7 + 3 x 8)
+        return PhaseSegment(duration=float(traj.duration), t=X[:, :7], j=X[:, 7:14], p=X[:, 14:22], v=X[:, 22:30],
+                            a=X[:, 30:38])
     rows = []
     n = len(profiles)
     for pr, b in zip(profiles, brakes):
@@ -119,6 +119,95 @@ def phase_segment(traj) -> PhaseSegment:
         Pp[d, pad:], V[d, pad:], A[d, pad:] = p, v, a
         Pp[d, :pad], V[d, :pad], A[d, :pad] = p[0], v[0], a[0]
     return PhaseSegment(duration=float(traj.duration), t=T, p=Pp, v=V, a=A, j=J)
+
+
+class PhaseStack:
+    """Many PhaseSegments of the same joint count as padded arrays, for evaluating and bounding
+    them together (one numpy call per operation for all, instead of one per segment). Each
+    segment's phases are padded at the end with zero-length phases that hold its final state,
+    which leaves every phase start (a cumulative sum), phase index and value of
+    :meth:`PhaseSegment.evaluate` and :meth:`PhaseSegment.extrema` exactly as they are for the
+    segment alone."""
+
+    def __init__(self, segments):
+        n = segments[0].t.shape[0]
+        P = max(s.t.shape[1] for s in segments)
+        S = len(segments)
+        self.n, self.P = n, P
+        self.count = np.array([s.t.shape[1] for s in segments])        # each segment's own phase count
+        self.duration = np.array([s.duration for s in segments], dtype=float)
+        if all(c == P for c in self.count):           # the common case: no padding
+            self.t, self.j = np.stack([s.t for s in segments]), np.stack([s.j for s in segments])
+            self.p, self.v, self.a = (np.stack([getattr(s, name) for s in segments]) for name in ("p", "v", "a"))
+        else:
+            self.t, self.j = np.zeros((S, n, P)), np.zeros((S, n, P))
+            self.p, self.v, self.a = (np.empty((S, n, P + 1)) for _ in range(3))
+            for k, s in enumerate(segments):
+                c = s.t.shape[1]
+                self.t[k, :, :c], self.j[k, :, :c] = s.t, s.j
+                for name in ("p", "v", "a"):
+                    dst, src = getattr(self, name), getattr(s, name)
+                    dst[k, :, :c + 1] = src
+                    dst[k, :, c + 1:] = src[:, -1:]
+        self.starts = np.zeros((S, n, P + 1))
+        np.cumsum(self.t, axis=2, out=self.starts[:, :, 1:])
+        # a segment's own end: the start after its last real phase (the padding adds 0.0 to it)
+        self.end = np.take_along_axis(self.starts, self.count[:, None, None], axis=2)[:, :, 0]
+        self._ends_by_phase = np.ascontiguousarray(self.starts[:, :, 1:].reshape(S * n, P).T)   # (P, S n)
+
+    def evaluate(self, seg: np.ndarray, tau: np.ndarray):
+        """:meth:`PhaseSegment.evaluate` of segment ``seg[m]`` at its local time ``tau[m]``, for
+        every m: (m, n) each, the same numbers bit for bit."""
+        tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration[seg])
+        n, P = self.n, self.P
+        row = seg[:, None] * n + np.arange(n)[None, :]          # (m, n): the (segment, joint) of each value
+        # phase of each (sample, joint): how many phase ends lie at or before tau (flat gathers:
+        # numpy's indexing with several index arrays is several times slower)
+        ends = self._ends_by_phase
+        k = np.zeros(row.shape, dtype=np.intp)
+        for ph in range(P):
+            k += ends[ph].take(row) <= tau[:, None]
+        np.minimum(k, (self.count[seg] - 1)[:, None], out=k)
+        at, at1 = row * P + k, row * (P + 1) + k
+        s = np.minimum(tau[:, None] - self.starts.reshape(-1).take(at1), self.t.reshape(-1).take(at))
+        j, a, v, p = (self.j.reshape(-1).take(at), self.a.reshape(-1).take(at1), self.v.reshape(-1).take(at1),
+                      self.p.reshape(-1).take(at1))
+        q = p + s * (v + s * (a / 2.0 + s * j / 6.0))
+        qd = v + s * (a + s * j / 2.0)
+        qdd = a + s * j
+        jk = j.copy()
+        hold = tau[:, None] >= self.end[seg]
+        if hold.any():
+            q = np.where(hold, self.p[seg, :, -1], q)
+            qd = np.where(hold, self.v[seg, :, -1], qd)
+            qdd = np.where(hold, self.a[seg, :, -1], qdd)
+            jk[hold] = 0.0
+        return q, qd, qdd, jk
+
+    def extrema(self):
+        """:meth:`PhaseSegment.extrema` of every segment: (S, n) each, the same numbers."""
+        T, j, a, v, p = self.t, self.j, self.a[:, :, :-1], self.v[:, :, :-1], self.p[:, :, :-1]
+        live = T > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            disc = a * a - 2.0 * j * v
+            sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+            quad = j != 0.0
+            r1 = np.where(quad, (-a + sq) / j, np.where(a != 0.0, -v / a, np.nan))
+            r2 = np.where(quad, (-a - sq) / j, np.nan)
+            s_a = np.where(quad, -a / j, np.nan)
+        cand_q = [self.p]
+        for r in (r1, r2):
+            inside = live & (r > 0.0) & (r < T)
+            qr = p + r * (v + r * (a / 2.0 + r * j / 6.0))
+            cand_q.append(np.where(inside, qr, np.nan))
+        inside = live & (s_a > 0.0) & (s_a < T)
+        v_ext = np.where(inside, np.abs(v + s_a * (a + s_a * j / 2.0)), 0.0)
+        allq = np.concatenate(cand_q, axis=2)
+        qmin, qmax = np.nanmin(allq, axis=2), np.nanmax(allq, axis=2)
+        vmax = np.maximum(np.abs(self.v).max(axis=2), v_ext.max(axis=2) if self.P else 0.0)
+        amax = np.abs(self.a).max(axis=2)
+        jmax = np.abs(self.j).max(axis=2) if self.P else np.zeros(self.t.shape[:2])
+        return qmin, qmax, vmax, amax, jmax
 
 
 # peaks of the quintic's derivatives for u in [0, 1]: s' max 15/8 at u = 1/2, |s''| max
@@ -227,9 +316,24 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
     # t is sorted, so each segment's samples are one slice: [bounds[i], bounds[i + 1])
     seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segments) - 1)
     bounds = np.searchsorted(seg_of, np.arange(len(segments) + 1))
+    # the joint-space constant-jerk segments all at once (PhaseStack), the others one by one
+    phase = [i for i, seg in enumerate(segments) if isinstance(seg, PhaseSegment) and seg.t.shape[0] == 6]
+    if phase:
+        every = len(phase) == len(segments)
+        at = slice(None) if every else np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in phase])
+        if every or len(at):
+            stack_of = np.full(len(segments), -1)
+            stack_of[phase] = np.arange(len(phase))
+            out = PhaseStack([segments[i] for i in phase]).evaluate(stack_of[seg_of[at]], t[at] - starts[seg_of[at]])
+            if every:
+                q, qd, qdd, jk = out
+            else:
+                q[at], qd[at], qdd[at], jk[at] = out
+    is_phase = np.zeros(len(segments), dtype=bool)
+    is_phase[phase] = True
     for i, seg in enumerate(segments):
         a, b = bounds[i], bounds[i + 1]
-        if b > a:
+        if b > a and not is_phase[i]:
             q[a:b], qd[a:b], qdd[a:b], jk[a:b] = seg.evaluate(t[a:b] - starts[i])
     return t, q, qd, qdd, jk, nearest_samples(t, starts[1:]), starts[:-1]
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from .limits import move_limits
-from .trajectory import PhaseSegment, Trajectory
+from .trajectory import PhaseSegment, PhaseStack, Trajectory
 
 #: relative slack on velocity / acceleration / jerk limits (float round-off of the profiles)
 LIMIT_REL_TOL = 1e-6
@@ -102,18 +102,168 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None, 
     tol = 1e-8 + 1e-5 * np.abs(starts)
     near_lo = np.searchsorted(t, starts - tol, side="left")
     near_hi = np.searchsorted(t, starts + tol, side="right")
-    used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
-    pending: list[tuple] = []   # the linear moves, checked together after the loop (one batched FK)
-    for i in range(W):
-        try:
-            _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts, lo, hi, torque, used,
-                        pending, lines)
-        except TrajectoryViolation as exc:
-            exc.move = i if exc.move is None else exc.move
-            raise
+    fast = _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, starts, lo, hi, torque,
+                                lines)
+    if fast is not None:       # every joint check passed, with the same margins as the loop below
+        used, pending = fast
+    else:                      # a check failed (or came near its limit): the move by move loop says which, first
+        used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
+        pending = []   # the linear moves, checked together after the loop (one batched FK)
+        for i in range(W):
+            try:
+                _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts, lo, hi, torque, used,
+                            pending, lines)
+            except TrajectoryViolation as exc:
+                exc.move = i if exc.move is None else exc.move
+                raise
     if pending:
         _check_lines(robot, traj, pending, used, corners or {})
     return used
+
+
+#: the batched checks hand over to the move by move loop when a straight-line deviation comes
+#: this close to its tolerance (their sums are rounded in another order)
+_NEAR = 1.0 - 1e-6
+
+
+def _ranges(lo: np.ndarray, hi: np.ndarray):
+    """The indices of the slices ``[lo[i], hi[i])`` one after the other, and each one's slice number."""
+    n = np.maximum(hi - lo, 0)
+    owner = np.repeat(np.arange(len(lo)), n)
+    first = np.concatenate([[0], np.cumsum(n)[:-1]])
+    return lo[owner] + np.arange(int(n.sum())) - first[owner], owner
+
+
+def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, starts, lo, hi, torque, lines):
+    """The joint checks of :func:`_check_move` for all moves at once. Returns ``(used, pending)``
+    as the move by move loop leaves them when nothing fails, or None when anything fails or comes
+    near a tolerance that the two compute in a different order (the loop then finds the first
+    violation and raises it, with its message)."""
+    from .smooth import SmoothSegment
+    W = len(traj.segments)
+    t = traj.t
+    pl = np.asarray(pl)
+    by_fj: dict = {}
+    lims = []
+    for i in range(W):
+        f = float(fj[i])
+        if f not in by_fj:
+            by_fj[f] = move_limits(robot, f)
+        lims.append(by_fj[f])
+    L = {"vel": np.array([x.vel for x in lims]), "acc": np.array([x.acc for x in lims]),
+         "jerk": np.array([x.jerk for x in lims])}
+    m_lo = np.minimum(bounds[:-1], near_lo[:-1])
+    m_hi = np.maximum(bounds[1:], near_hi[1:])
+    idx, mv = _ranges(m_lo, m_hi)
+    used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
+    checks = [(traj.qd, "vel"), (traj.qdd, "acc")] + ([(traj.jerk, "jerk")] if traj.jerk is not None else [])
+    for arr, key in checks:
+        vals = np.abs(arr[idx])
+        Lm = L[key][mv]
+        bad = vals > Lm * (1 + LIMIT_REL_TOL) + 1e-12
+        if key == "jerk":
+            tm = t[idx]
+            bad &= ((tm > starts[mv] + 1e-12) & (tm < starts[mv + 1] - 1e-12))[:, None]
+        if bad.any():
+            return None
+        if vals.size:
+            used[key] = float((vals / Lm).max())
+    qs = traj.q[idx]
+    if ((qs < lo) | (qs > hi)).any():
+        return None
+    # between samples: the constant-jerk segments' analytic extremes all at once, the others one by one
+    segs = traj.segments
+    with_jerk = traj.jerk is not None
+    fines: dict = {}
+    phase = [i for i in range(W) if torque is None and isinstance(segs[i], PhaseSegment)]
+    if phase:
+        qmin, qmax, vmax, amax, jmax = PhaseStack([segs[i] for i in phase]).extrema()
+        low, up = robot.lower - POSITION_TOL_RAD, robot.upper + POSITION_TOL_RAD
+        if np.any(qmin < low) or np.any(qmax > up):
+            return None
+        for val, key in ((vmax, "vel"), (amax, "acc")) + (((jmax, "jerk"),) if with_jerk else ()):
+            if np.any(val > L[key][phase] * (1 + LIMIT_REL_TOL) + 1e-12):
+                return None
+    smooth = [i for i in range(W) if i not in set(phase) and isinstance(segs[i], SmoothSegment)]
+    if smooth and not _smooth_between_batched(robot, traj, smooth, lims, torque, used, fines):
+        return None
+    for i in range(W):
+        if i in fines or (phase and isinstance(segs[i], PhaseSegment) and torque is None):
+            continue
+        try:
+            fines[i] = _between_samples(robot, segs[i], lims[i], starts[i], i, with_jerk, traj.dt, torque, used)
+        except TrajectoryViolation:
+            return None
+    # waypoints reached
+    reach = np.flatnonzero((pl[:W].astype(int) == 0) | (np.arange(W) == W - 1))
+    if len(reach):
+        err = np.abs(traj.q[traj.waypoint_sample[reach]] - q_path[reach + 1])
+        if err.max() > REACH_TOL_RAD:
+            return None
+    # straight lines between two stops
+    if traj.mode == "ptp":
+        rest = pl[:W].astype(int) == 0
+        start_rest = np.concatenate([[True], rest[:-1]])
+        end_rest = rest | (np.arange(W) == W - 1)
+        d = q_path[1:] - q_path[:-1]
+        dd = np.einsum("ij,ij->i", d, d)
+        sel = start_rest & end_rest & (dd > 0)
+        sel[list(lines)] = False
+        moves = np.flatnonzero(sel)
+        if len(moves):
+            k, owner = _ranges(m_lo[moves], m_hi[moves])
+            mvs = moves[owner]
+            r = traj.q[k] - q_path[mvs]
+            dm = d[mvs]
+            dev = np.abs(r - (np.einsum("ij,ij->i", r, dm) / dd[mvs])[:, None] * dm)
+            if dev.size and dev.max() > STRAIGHT_TOL_RAD * _NEAR:
+                return None
+    pending = [(i, lines[i], slice(m_lo[i], m_hi[i]), starts[i], fines.get(i)) for i in range(W) if i in lines]
+    return used, pending
+
+
+def _smooth_between_batched(robot, traj, moves, lims, torque, used, fines) -> bool:
+    """:func:`_between_samples` for the smooth law's segments (one toppra trajectory), all
+    re-sampled in one evaluation and, with ``torque``, one inverse-dynamics call. False when any
+    check fails (the caller then runs the move by move loop)."""
+    segs = traj.segments
+    taus = [np.linspace(0.0, segs[i].duration, max(2, int(math.ceil(segs[i].duration / traj.dt * RESAMPLE)) + 1))
+            for i in moves]
+    n = np.array([len(x) for x in taus])
+    cut = np.concatenate([[0], np.cumsum(n)])
+    src = segs[moves[0]].traj
+    if any(segs[i].traj is not src for i in moves):
+        return _smooth_each(robot, traj, moves, lims, torque, used, fines)
+    tt = np.clip(np.concatenate([segs[i].t0 + x for i, x in zip(moves, taus)]), 0.0, src.duration)
+    q, qd, qdd = src.eval(tt), src.evald(tt), src.evaldd(tt)
+    tau_j = np.abs(torque(q, qd, qdd)) if torque is not None else None
+    Lt = np.asarray(robot.max_torque) if torque is not None else None
+    starts = cut[:-1]
+    qmin, qmax = np.minimum.reduceat(q, starts), np.maximum.reduceat(q, starts)
+    vmax, amax = np.maximum.reduceat(np.abs(qd), starts), np.maximum.reduceat(np.abs(qdd), starts)
+    if np.any(qmin < robot.lower - POSITION_TOL_RAD) or np.any(qmax > robot.upper + POSITION_TOL_RAD):
+        return False
+    for val, key in ((vmax, "vel"), (amax, "acc")):
+        Lm = np.array([getattr(lims[i], key) for i in moves])
+        if np.any(val > Lm * (1 + LIMIT_REL_TOL) + 1e-12):
+            return False
+    if tau_j is not None:
+        if np.any(tau_j > Lt * (1 + LIMIT_REL_TOL)):
+            return False
+        used["torque"] = max(used.get("torque", 0.0), float((tau_j / Lt).max()))
+    for k, i in enumerate(moves):
+        fines[i] = (taus[k], q[cut[k]:cut[k + 1]], qd[cut[k]:cut[k + 1]], qdd[cut[k]:cut[k + 1]])
+    return True
+
+
+def _smooth_each(robot, traj, moves, lims, torque, used, fines) -> bool:
+    for i in moves:
+        try:
+            fines[i] = _between_samples(robot, traj.segments[i], lims[i], traj.segment_start[i], i, False, traj.dt,
+                                        torque, used)
+        except TrajectoryViolation:
+            return False
+    return True
 
 
 def _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts, lo, hi, torque, used, pending,
