@@ -50,7 +50,67 @@ class SmoothSegment:
 
     def evaluate(self, tau):
         t = np.clip(self.t0 + np.asarray(tau, dtype=float), 0.0, self.traj.duration)
-        return self.traj.eval(t), self.traj.evald(t), self.traj.evaldd(t), None
+        return (*const_accel_eval(self.traj, t), None)
+
+
+def const_accel_eval(out, ts: np.ndarray):
+    """``out.eval(ts), out.evald(ts), out.evaldd(ts)`` of a toppra ``ParametrizeConstAccel``, the
+    same numbers bit for bit, in one vectorised pass: toppra finds the path parameter of each
+    time in a Python loop, three times over. Falls back to toppra's own calls where the
+    parametrisation does not have the attributes read here (another toppra version)."""
+    ts = np.asarray(ts, dtype=float)
+    try:
+        t_k, u_k, v_k, s_k, path = out._ts, out._us, out._velocities, out._ss, out._path
+    except AttributeError:
+        return out.eval(ts), out.evald(ts), out.evaldd(ts)
+    # toppra's ParametrizeConstAccel._eval_params, per element the same operations
+    idx = np.searchsorted(t_k, ts, side="right") - 1
+    idx = np.where(idx == len(u_k), idx - 1, idx)
+    dt = ts - t_k[idx]
+    us = u_k[idx]
+    vs = v_k[idx] + dt * us
+    ss = s_k[idx] + dt * v_k[idx] + 0.5 * dt ** 2 * us
+    p1 = path(ss, 1)
+    return (path(ss), np.multiply(p1, vs[:, np.newaxis]),
+            np.multiply(path(ss, 2), vs[:, np.newaxis] ** 2) + np.multiply(p1, us[:, np.newaxis]))
+
+
+def _torque_constraint(inv_dyn, tau_lim: np.ndarray, cache: dict):
+    """toppra's ``JointTorqueConstraint`` (interpolation scheme, no friction) with its inverse
+    dynamics for all grid points in three batched calls instead of three calls a point, and its
+    coefficients kept in ``cache`` for the next margin on the same path and grid (only the torque
+    limit changes). The same coefficients as toppra's bit for bit (a test holds it to it)."""
+    import toppra.constraint as constraint
+    from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+
+    class BatchedJointTorque(constraint.JointTorqueConstraint):
+        def compute_constraint_params(self, path, gridpoints):
+            if path.dof != self.get_dof():
+                raise ValueError(f"Wrong dimension: constraint dof ({self.get_dof()}) not equal to path dof "
+                                 f"({path.dof})")
+            key = (id(path), np.asarray(gridpoints).tobytes())
+            if cache.get("key") != key:
+                p, ps, pss = path.eval(gridpoints), path.evald(gridpoints), path.evaldd(gridpoints)
+                zero = np.zeros_like(p)
+                c = inv_dyn(p, zero, zero)
+                a = inv_dyn(p, zero, ps) - c
+                b = inv_dyn(p, ps, pss) - c
+                for i in range(self.dof):      # toppra adds the dry friction (0 here) the same way
+                    c[:, i] += self.fs_coef[i] * np.sign(ps[:, i])
+                cache.clear()
+                cache.update(key=key, abc=(a, b, c), path=path)
+            a, b, c = (x.copy() for x in cache["abc"])
+            dof = self.dof
+            F = np.zeros((dof * 2, dof))
+            g = np.zeros(dof * 2)
+            g[0:dof] = self.tau_lim[:, 1]
+            g[dof:] = -self.tau_lim[:, 0]
+            F[0:dof, :] = np.eye(dof)
+            F[dof:, :] = -np.eye(dof)
+            return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
+
+    return BatchedJointTorque(inv_dyn, np.column_stack([-tau_lim, tau_lim]), np.zeros(len(tau_lim)),
+                              discretization_scheme=constraint.DiscretizationType.Interpolation)
 
 
 def _spline(knots: np.ndarray):
@@ -67,12 +127,11 @@ def _within_limits_path(robot, q_path: np.ndarray):
     for _ in range(MAX_DENSIFY + 1):
         K = np.array(knots)
         path, s = _spline(K)
-        bad_segments = []
-        for i in range(len(K) - 1):
-            ss = np.linspace(s[i], s[i + 1], 40)
-            qs = path(ss)
-            if np.any(qs < robot.lower - 1e-9) or np.any(qs > robot.upper + 1e-9):
-                bad_segments.append(i)
+        # 40 points a segment, every segment in one evaluation of the spline
+        ss = np.concatenate([np.linspace(s[i], s[i + 1], 40) for i in range(len(K) - 1)])
+        qs = path(ss)
+        out = ((qs < robot.lower - 1e-9) | (qs > robot.upper + 1e-9)).reshape(len(K) - 1, 40 * 6).any(axis=1)
+        bad_segments = [int(i) for i in np.flatnonzero(out)]
         if not bad_segments:
             return K, np.flatnonzero(is_wp), path, s
         for i in reversed(bad_segments):
@@ -108,15 +167,14 @@ def time_smooth(robot, q_path: np.ndarray, fj, dt: float = 0.004, torque: bool |
         inv_dyn = InverseDynamics(robot)
     grid = np.unique(np.concatenate([np.linspace(s[i], s[i + 1], GRID_PER_SEGMENT + 1) for i in range(len(s) - 1)]))
     last_error = None
+    torque_cache: dict = {}      # the torque coefficients of this path and grid, for every margin
     for margin in MARGINS:
         cons = [constraint.JointVelocityConstraint(np.column_stack([-lim.vel, lim.vel]) * margin),
                 constraint.JointAccelerationConstraint(np.column_stack([-lim.acc, lim.acc]) * margin,
                                                        discretization_scheme=constraint.DiscretizationType.Interpolation)]
         if inv_dyn is not None:
             tl = np.asarray(robot.max_torque) * margin
-            cons.append(constraint.JointTorqueConstraint(lambda q, qd, qdd: inv_dyn(q, qd, qdd)[0],
-                                                         np.column_stack([-tl, tl]), np.zeros(6),
-                                                         discretization_scheme=constraint.DiscretizationType.Interpolation))
+            cons.append(_torque_constraint(inv_dyn, tl, torque_cache))
         inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
         out = inst.compute_trajectory(0.0, 0.0)
         if out is None:
@@ -146,7 +204,7 @@ def _sample(out, inst, s_knots, wp_knot, keep, W: int, dt: float) -> Trajectory:
     t = np.arange(n + 1) * dt
     if T - t[-1] > 1e-9:
         t = np.append(t, T)
-    q, qd, qdd = out.eval(t), out.evald(t), out.evaldd(t)
+    q, qd, qdd = const_accel_eval(out, t)
     # time of each kept waypoint, then of every waypoint (a repeated one shares its time)
     t_knot = np.interp(s_knots[wp_knot], grid, t_grid)
     t_wp_kept = t_knot[1:]

@@ -231,11 +231,12 @@ def _smooth_between_batched(robot, traj, moves, lims, torque, used, fines) -> bo
             for i in moves]
     n = np.array([len(x) for x in taus])
     cut = np.concatenate([[0], np.cumsum(n)])
+    from .smooth import const_accel_eval
     src = segs[moves[0]].traj
     if any(segs[i].traj is not src for i in moves):
         return _smooth_each(robot, traj, moves, lims, torque, used, fines)
     tt = np.clip(np.concatenate([segs[i].t0 + x for i, x in zip(moves, taus)]), 0.0, src.duration)
-    q, qd, qdd = src.eval(tt), src.evald(tt), src.evaldd(tt)
+    q, qd, qdd = const_accel_eval(src, tt)
     tau_j = np.abs(torque(q, qd, qdd)) if torque is not None else None
     Lt = np.asarray(robot.max_torque) if torque is not None else None
     starts = cut[:-1]
