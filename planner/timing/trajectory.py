@@ -107,7 +107,13 @@ def phase_segment(traj) -> PhaseSegment:
         p, v, a = list(pr.p), list(pr.v), list(pr.a)
         if b.duration > 0:
             t, j = list(b.t) + t, list(b.j) + j
-            p, v, a = list(b.p) + p, list(b.v) + v, list(b.a) + a
+            bp, bv, ba = list(b.p), list(b.v), list(b.a)
+            if not b.t[1] > 0.0:
+                # ruckig leaves a zero-length second brake phase's start unwritten (whatever the
+                # Trajectory held: zeros when new, the last move's values when reused): it is
+                # the state where the brake ends and the profile begins
+                bp[1], bv[1], ba[1] = p[0], v[0], a[0]
+            p, v, a = bp + p, bv + v, ba + a
         rows.append((t, j, p, v, a))
     P = max(len(r[0]) for r in rows)
     T = np.zeros((n, P))

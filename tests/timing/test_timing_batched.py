@@ -1,0 +1,291 @@
+"""Issue 17: the batched paths of the time laws against the one-at-a-time paths they replace,
+on random inputs: the same numbers bit for bit (``np.array_equal``) and the same errors."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import load
+from planner.job import load_job
+from planner.pipeline import run_selection
+from planner.timing import TrajectoryViolation, time_path, verify
+from planner.timing.limits import move_limits
+from planner.timing.ptp import ruckig_segment, stop_durations
+from planner.timing.trajectory import PhaseSegment, PhaseStack, phase_segment
+
+INERTIAL = ("lai6r", "fanuc_crx10ia", "lai6r_b80")
+
+
+def fresh_ruckig_segment(q0, v0, q1, v1, lim, dt):
+    """ruckig_segment as it was before issue 17: new ruckig objects for every move, the profiles
+    read joint by joint (the reference for the reused objects)."""
+    from ruckig import DurationDiscretization, InputParameter, Ruckig, Synchronization
+    from ruckig import Trajectory as RTrajectory
+    at_rest = not np.any(v0) and not np.any(v1)
+    otg, inp, tr = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
+    inp.current_position, inp.current_velocity = list(map(float, q0)), list(map(float, v0))
+    inp.current_acceleration = [0.0] * 6
+    inp.target_position, inp.target_velocity = list(map(float, q1)), list(map(float, v1))
+    inp.target_acceleration = [0.0] * 6
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = lim.vel.tolist(), lim.acc.tolist(), lim.jerk.tolist()
+    inp.synchronization = Synchronization.Phase
+    inp.duration_discretization = DurationDiscretization.Continuous if at_rest else DurationDiscretization.Discrete
+    otg.calculate(inp, tr)
+    rows = []
+    for d in range(6):
+        pr = tr.profiles[0][d]
+        t, j, p, v, a = list(pr.t), list(pr.j), list(pr.p), list(pr.v), list(pr.a)
+        if pr.brake.duration > 0:
+            b = pr.brake
+            bp, bv, ba = list(b.p), list(b.v), list(b.a)
+            if not b.t[1] > 0:             # ruckig does not write a zero-length brake phase's start
+                bp[1], bv[1], ba[1] = p[0], v[0], a[0]
+            t, j, p, v, a = list(b.t) + t, list(b.j) + j, bp + p, bv + v, ba + a
+        rows.append((t, j, p, v, a))
+    P = max(len(r[0]) for r in rows)
+    T, J = np.zeros((6, P)), np.zeros((6, P))
+    Pp, V, A = np.zeros((6, P + 1)), np.zeros((6, P + 1)), np.zeros((6, P + 1))
+    for d, (t, j, p, v, a) in enumerate(rows):
+        pad = P - len(t)
+        T[d, pad:], J[d, pad:], Pp[d, pad:], V[d, pad:], A[d, pad:] = t, j, p, v, a
+        Pp[d, :pad], V[d, :pad], A[d, :pad] = p[0], v[0], a[0]
+    seg = PhaseSegment(duration=float(tr.duration), t=T, p=Pp, v=V, a=A, j=J)
+    n = int(math.ceil(seg.duration / dt - 1e-9))
+    return seg.stretched(n * dt) if at_rest and n > 0 else seg
+
+
+def random_moves(robot, rng, n):
+    q0 = rng.uniform(robot.lower * 0.9, robot.upper * 0.9, (n, 6))
+    q1 = np.clip(q0 + rng.normal(0, 0.6, (n, 6)), robot.lower * 0.9, robot.upper * 0.9)
+    q1[::7] = q0[::7]                                   # some moves of zero length
+    q1[3::7, 2:] = q0[3::7, 2:]                         # some with joints at rest
+    return q0, q1
+
+
+def same_segment(a, b):
+    assert a.duration == b.duration
+    for f in ("t", "p", "v", "a", "j"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+
+
+@pytest.mark.parametrize("name", ["kuka_kr6_r700_sixx", "lai6r", "ur5e"])
+def test_stop_durations_equal_ruckig_segment(name):
+    robot = load(name)
+    rng = np.random.default_rng(17)
+    q0, q1 = random_moves(robot, rng, 60)
+    fj = rng.uniform(5, 100, 60)
+    for dt in (0.004, 0.0012):
+        got = stop_durations(robot, q0, q1, fj, dt)
+        ref = np.array([ruckig_segment(a, np.zeros(6), b, np.zeros(6), move_limits(robot, f), dt).duration
+                        for a, b, f in zip(q0, q1, fj)])
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+        assert np.array_equal(got, ref)
+        assert np.all(got[::7] == 0.0)                                      # zero length: zero duration
+        k = got / dt
+        assert np.allclose(k, np.round(k), atol=1e-9)                       # whole control periods
+    # a scalar fj is every move's
+    assert np.array_equal(stop_durations(robot, q0, q1, 70.0), stop_durations(robot, q0, q1, np.full(60, 70.0)))
+
+
+def test_reused_ruckig_equals_fresh_objects():
+    """One Ruckig object for every move gives each move's segment as new objects did, in any
+    order of rest-to-rest and passing moves (with brake pre-phases: a start faster than the limits)."""
+    robot = load("kuka_kr6_r700_sixx")
+    rng = np.random.default_rng(3)
+    q0, q1 = random_moves(robot, rng, 40)
+    for k in range(40):
+        lim = move_limits(robot, float(rng.uniform(20, 100)))
+        kind = k % 4
+        v0 = np.zeros(6) if kind == 0 else rng.uniform(-1, 1, 6) * lim.vel * (1.3 if kind == 3 else 0.5)
+        v1 = np.zeros(6) if kind in (0, 1) else rng.uniform(-0.3, 0.3, 6) * lim.vel
+        try:
+            ref = fresh_ruckig_segment(q0[k], v0, q1[k], v1, lim, 0.004)
+        except Exception:                       # ruckig may reject a random passing move: so must we
+            with pytest.raises(Exception):
+                ruckig_segment(q0[k], v0, q1[k], v1, lim, 0.004)
+            continue
+        same_segment(ruckig_segment(q0[k], v0, q1[k], v1, lim, 0.004), ref)
+
+
+def random_segments(robot, rng, n):
+    """Rest-to-rest, passing and braking ruckig segments (7 and 9 phases: PhaseStack pads)."""
+    q0, q1 = random_moves(robot, rng, n)
+    segs = []
+    for k in range(n):
+        lim = move_limits(robot, float(rng.uniform(20, 100)))
+        v0 = np.zeros(6) if k % 3 == 0 else rng.uniform(-1, 1, 6) * lim.vel * (1.4 if k % 3 == 2 else 0.4)
+        try:
+            segs.append(ruckig_segment(q0[k], v0, q1[k], np.zeros(6), lim, 0.004))
+        except Exception:
+            continue
+    return segs
+
+
+def test_phase_stack_evaluate_and_extrema_equal_each_segment():
+    robot = load("abb_irb1200")
+    rng = np.random.default_rng(5)
+    segs = random_segments(robot, rng, 45)
+    assert len({s.t.shape[1] for s in segs}) > 1            # padded and unpadded segments together
+    stack = PhaseStack(segs)
+    # local times inside, at the phase boundaries, at and past the end, before the start
+    taus = [np.concatenate([rng.uniform(-0.01, s.duration + 0.01, 30), np.cumsum(s.t[0]), [0.0, s.duration]])
+            for s in segs]
+    seg = np.concatenate([np.full(len(x), i) for i, x in enumerate(taus)])
+    got = stack.evaluate(seg, np.concatenate(taus))
+    ref = [np.concatenate(r) for r in zip(*(s.evaluate(x) for s, x in zip(segs, taus)))]
+    for g, r in zip(got, ref):
+        assert np.array_equal(g, r)
+    for g, r in zip(stack.extrema(), zip(*(s.extrema() for s in segs))):
+        assert np.array_equal(g, np.array(r))
+
+
+@pytest.fixture(scope="module")
+def paper():
+    rep = run_selection(load_job("experiments/jobs/paper_box.toml"), "paper")
+    path = np.vstack([rep.q_start, rep.selection.q])
+    fj = np.array([w.fj for w in rep.job.waypoints], float)
+    pl = np.array([w.pl for w in rep.job.waypoints])
+    return rep.robot, path, fj, pl
+
+
+@pytest.mark.parametrize("which", ["stop", "blend"])
+def test_paper_job_samples_equal_fresh_segments_evaluated_one_by_one(paper, which):
+    """The paper job's ptp trajectory: every segment equals the one new ruckig objects give, and
+    every sample equals that segment's own evaluation at its local time (the per-segment loop
+    the stacked sampler replaced)."""
+    robot, path, fj, pl = paper
+    tr = time_path(robot, path, fj, np.zeros_like(pl) if which == "stop" else pl)
+    starts = np.concatenate([tr.segment_start, [tr.t[-1]]])
+    z = np.zeros(6)
+    for i, seg in enumerate(tr.segments):
+        if which == "stop":
+            same_segment(seg, fresh_ruckig_segment(path[i], z, path[i + 1], z, move_limits(robot, fj[i]), tr.dt))
+        inside = (tr.t >= starts[i]) & ((tr.t < starts[i + 1]) | (i == len(tr.segments) - 1))
+        ref = seg.evaluate(tr.t[inside] - starts[i])
+        for got, r in zip((tr.q, tr.qd, tr.qdd, tr.jerk), ref):
+            assert np.array_equal(got[inside], r)
+
+
+def verify_one_by_one(monkeypatch, *args, **kw):
+    """verify() through its move-by-move loop only (the path the batched checks hand over to)."""
+    import importlib
+    V = importlib.import_module("planner.timing.verify")     # the module (the package exports its function)
+    with monkeypatch.context() as m:
+        m.setattr(V, "_check_moves_batched", lambda *a, **k: None)
+        return V.verify(*args, **kw)
+
+
+def test_batched_verifier_margins_equal_the_loop(paper, monkeypatch):
+    robot, path, fj, pl = paper
+    rng = np.random.default_rng(9)
+    cases = [(robot, path, fj, pl)]
+    for name in ("kuka_kr6_r700_sixx", "staubli_tx40", "lai6r"):
+        r = load(name)
+        qp = np.clip(np.cumsum(rng.normal(0, 0.3, (10, 6)), axis=0) + r.home, r.lower * 0.9, r.upper * 0.9)
+        qp[4] = qp[3]
+        cases.append((r, qp, rng.uniform(30, 100, 9), rng.choice([0, 10, 50, 100], 9)))
+    for r, qp, f, p in cases:
+        for mode in ("ptp", "smooth") if r.inertia is not None else ("ptp",):
+            tr = time_path(r, qp, f, p, mode=mode)
+            fj_used = np.full(len(f), float(np.min(f))) if mode == "smooth" else f
+            pl_used = np.full(len(f), 100) if mode == "smooth" else np.array(tr.pl)
+            torque = None
+            if mode == "smooth":
+                from planner.timing.dynamics import InverseDynamics
+                torque = InverseDynamics(r)
+            got = verify(r, tr, qp, fj_used, pl_used, torque=torque)
+            ref = verify_one_by_one(monkeypatch, r, tr, qp, fj_used, pl_used, torque=torque)
+            assert got == ref and got["vel"] > 0
+
+
+@pytest.mark.parametrize("limit", ["vel", "acc", "jerk", "position", "straight", "reach"])
+def test_batched_verifier_raises_the_loops_error(paper, monkeypatch, limit):
+    """A trajectory the loop rejects is rejected with the loop's message (the first violation)."""
+    import dataclasses
+    robot, path, fj, pl = paper
+    tr = time_path(robot, path, fj, np.zeros_like(pl))
+    q, qd, qdd, jk = tr.q.copy(), tr.qd.copy(), tr.qdd.copy(), tr.jerk.copy()
+    k = tr.waypoint_sample[2] + 5
+    if limit == "vel":
+        qd[k, 1] = -2.0 * robot.max_vel[1]
+    elif limit == "acc":
+        qdd[k, 2] = 1e3
+    elif limit == "jerk":
+        jk[k, 0] = 1e6
+    elif limit == "position":
+        q[k, 3] = robot.upper[3] + 0.1
+    elif limit == "straight":
+        q[k, 4] += 1e-3
+    else:
+        q[tr.waypoint_sample[3], 0] += 1e-3
+    bad = dataclasses.replace(tr, q=q, qd=qd, qdd=qdd, jerk=jk)
+    with pytest.raises(TrajectoryViolation) as ref:
+        verify_one_by_one(monkeypatch, robot, bad, path, fj, np.zeros_like(pl))
+    with pytest.raises(TrajectoryViolation) as got:
+        verify(robot, bad, path, fj, np.zeros_like(pl))
+    assert str(got.value) == str(ref.value) and got.value.move == ref.value.move
+
+
+@pytest.mark.parametrize("name", INERTIAL)
+def test_batched_rnea_equals_row_by_row(name):
+    """One pinocchio call for a batch gives rnea's numbers row by row (Fanuc: coupled J2/J3 map)."""
+    from planner.timing.dynamics import InverseDynamics
+    import pinocchio as pin
+    inv = InverseDynamics(load(name))
+    assert inv.batched
+    rng = np.random.default_rng(11)
+    q, qd, qdd = (rng.normal(0, 1.5, (400, 6)) for _ in range(3))
+    q[:5] = 0.0
+    got = inv(q, qd, qdd)
+    assert np.array_equal(got, inv._rnea_rows(q, qd, qdd))
+    M = np.asarray(load(name).chain.joint_map)              # and against pinocchio with the map by hand
+    for k in (0, 7, 399):
+        assert np.array_equal(got[k], M.T @ pin.rnea(inv.model, inv.data, M @ q[k], M @ qd[k], M @ qdd[k]))
+
+
+def _toppra_problem(name="lai6r", n=8):
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    from planner.timing.smooth import _within_limits_path
+    robot = load(name)
+    rng = np.random.default_rng(2)
+    qp = np.clip(np.cumsum(rng.normal(0, 0.3, (n, 6)), axis=0) + robot.home, robot.lower * 0.9, robot.upper * 0.9)
+    _, _, path, s = _within_limits_path(robot, qp)
+    grid = np.unique(np.concatenate([np.linspace(s[i], s[i + 1], 13) for i in range(len(s) - 1)]))
+    lim = move_limits(robot, 80)
+    cons = [constraint.JointVelocityConstraint(np.column_stack([-lim.vel, lim.vel])),
+            constraint.JointAccelerationConstraint(np.column_stack([-lim.acc, lim.acc]))]
+    out = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel").compute_trajectory(0, 0)
+    return robot, path, grid, out
+
+
+def test_const_accel_eval_equals_toppra():
+    from planner.timing.smooth import const_accel_eval
+    _, _, _, out = _toppra_problem()
+    rng = np.random.default_rng(4)
+    ts = np.concatenate([[0.0, out.duration], np.sort(rng.uniform(0, out.duration, 3000)), out._ts])
+    for got, ref in zip(const_accel_eval(out, ts), (out.eval(ts), out.evald(ts), out.evaldd(ts))):
+        assert np.array_equal(got, ref)
+
+
+def test_batched_torque_constraint_equals_toppras():
+    """The batched torque constraint's coefficients are toppra's JointTorqueConstraint's, for the
+    first margin and (from its cache) for the next."""
+    import toppra.constraint as constraint
+
+    from planner.timing.dynamics import InverseDynamics
+    from planner.timing.smooth import _torque_constraint
+    robot, path, grid, _ = _toppra_problem("fanuc_crx10ia")
+    inv = InverseDynamics(robot)
+    cache: dict = {}
+    for margin in (0.97, 0.85):
+        tl = np.asarray(robot.max_torque) * margin
+        ref = constraint.JointTorqueConstraint(lambda q, qd, qdd: inv(q, qd, qdd)[0], np.column_stack([-tl, tl]),
+                                               np.zeros(6),
+                                               discretization_scheme=constraint.DiscretizationType.Interpolation)
+        got = _torque_constraint(inv, tl, cache)
+        for g, r in zip(got.compute_constraint_params(path, grid), ref.compute_constraint_params(path, grid)):
+            assert (g is None and r is None) or np.array_equal(g, r)
+        assert cache["path"] is path
