@@ -186,7 +186,11 @@ def time_ptp(robot, q_path: np.ndarray, fj, pl, dt: float = 0.004, blend: str = 
     lines = lines or {}
     corners = corners or {}
     pl = effective_pl(pl, lines, corners)
-    limits = [move_limits(robot, float(f)) for f in fj]
+    by_fj: dict[float, MoveLimits] = {}
+    for f in map(float, fj):
+        if f not in by_fj:
+            by_fj[f] = move_limits(robot, f)
+    limits = [by_fj[float(f)] for f in fj]
     notes: list[str] = []        # of the joint blends (replaced with the optimised ones' below)
     line_notes: list[str] = []   # of the linear moves
     # where a move overlaps its neighbour at a blended corner, its ramps add to the neighbour's

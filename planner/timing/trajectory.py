@@ -92,14 +92,33 @@ class PhaseSegment:
         return qmin, qmax, vmax, amax, jmax
 
 
+def profile_array(traj):
+    """A ruckig ``Trajectory`` without brake pre-phases as one (n, 38) array, each row a joint's
+    ``t (7), j (7), p (8), v (8), a (8)``; None when a joint brakes first (or the profile has
+    other lengths)."""
+    profiles = traj.profiles[0]          # one copy of ruckig's profiles (each access copies them all)
+    if any(pr.brake.duration > 0 for pr in profiles):
+        return None
+    flat: list[float] = []             # one flat list, one conversion (numpy's nested-list path is slower)
+    for pr in profiles:
+        flat.extend(pr.t)
+        flat.extend(pr.j)
+        flat.extend(pr.p)
+        flat.extend(pr.v)
+        flat.extend(pr.a)
+    if len(flat) != 38 * len(profiles):      # not ruckig's 7-phase profile: the general reader
+        return None
+    return np.array(flat, dtype=float).reshape(len(profiles), 38)
+
+
 def phase_segment(traj) -> PhaseSegment:
     """A ruckig ``Trajectory``'s per-joint profiles (brake pre-phases included) as one PhaseSegment."""
-    profiles = traj.profiles[0]          # one copy of ruckig's profiles (each access copies them all)
-    brakes = [pr.brake for pr in profiles]
-    if not any(b.duration > 0 for b in brakes):     # the common case: 7 phases on every joint
-        X = np.array([pr.t + pr.j + pr.p + pr.v + pr.a for pr in profiles])     # one conversion: (n, 7 + 7 + 3 x 8)
+    X = profile_array(traj)
+    if X is not None:                 # the common case: 7 phases on every joint
         return PhaseSegment(duration=float(traj.duration), t=X[:, :7], j=X[:, 7:14], p=X[:, 14:22], v=X[:, 22:30],
                             a=X[:, 30:38])
+    profiles = traj.profiles[0]
+    brakes = [pr.brake for pr in profiles]
     rows = []
     n = len(profiles)
     for pr, b in zip(profiles, brakes):
