@@ -6,6 +6,10 @@ velocities and with the casadi-optimised ones (pl of the job, or 50 for the gene
 ``smooth`` (toppra, with torque limits when the robot has inertial data). Every trajectory is
 verified (planner.timing.verify) inside the timed call. Planning time is the best of 3.
 
+The issue 17 rows (:func:`speed_rows`) time the laws against their bare engines on the same
+points in the same run: ``time_ptp`` against a plain ruckig loop, smooth mode with torque limits
+against plain toppra with the same constraints.
+
 Run: ``python experiments/bench_timing.py [--quick]`` (``--quick``: a 40-waypoint job instead of
 200, for the test suite).
 """
@@ -153,55 +157,43 @@ def plain_toppra(robot, path: np.ndarray, fj: np.ndarray):
     return out.duration
 
 
-def speed_rows(n: int, reps: int = 5) -> None:
+def paired(fn, base, reps: int):
+    """Best time of ``fn`` and of ``base`` over ``reps`` rounds, the two run one after the other in
+    each round (so both see the same load on a shared machine)."""
+    t_fn = t_base = float("inf")
+    out = None
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        base()
+        t1 = time.perf_counter()
+        out = fn()
+        t2 = time.perf_counter()
+        t_base, t_fn = min(t_base, t1 - t0), min(t_fn, t2 - t1)
+    return out, t_fn, t_base
+
+
+def speed_rows(n: int, reps: int = 7) -> None:
     """Issue 17: the time laws against their bare engines on the grid job's selected path, in the
-    same run (best of ``reps``): (a) ``time_ptp`` (pl = 0, and blended at the job's pl) against
-    :func:`plain_ruckig_loop` (the rest-to-rest loop, for both rows: a blended move is one ruckig
-    call too); target <= 5x. (b) ``time_path(mode="smooth")`` with torque limits (verification
-    included) against :func:`plain_toppra`; target <= 1.3x."""
+    same run (best of ``reps``, law and baseline alternating): (a) ``time_ptp`` (pl = 0, and
+    blended at the job's pl; sampling included, verification not) against
+    :func:`plain_ruckig_loop` (the rest-to-rest loop, for both rows); target <= 5x.
+    (b) ``time_path(mode="smooth")`` with torque limits (sampling and verification included)
+    against :func:`plain_toppra`; target <= 1.3x."""
     from planner.timing.ptp import time_ptp
     rep = run_selection(parse_job(grid_job(n)), "paper")
     robot, path = rep.robot, np.vstack([rep.q_start, rep.selection.q])
     fj = np.array([w.fj for w in rep.job.waypoints], float)
     pl = np.array([w.pl for w in rep.job.waypoints])
-    _, t_loop = best(lambda: plain_ruckig_loop(robot, path, fj, 0.004), reps)
-    print(f"\n{'issue 17 row':<44} {'ms':>8} {'baseline ms':>12} {'ratio':>7}  target")
-    for label, plv in (("time_ptp pl=0", np.zeros_like(pl)), ("time_ptp blended (job pl)", pl)):
-        _, t = best(lambda plv=plv: time_ptp(robot, path, fj, plv, 0.004), reps)
-        print(f"{label + f' ({n} moves) / plain ruckig loop':<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} "
-              f"{t / t_loop:>6.1f}x  <= 5x")
-    d_plain, t_plain = best(lambda: plain_toppra(robot, path, fj), max(2, reps // 2))
-    tr, t_smooth = best(lambda: time_path(robot, path, fj, pl, mode="smooth"), max(2, reps // 2))
+    print(f"\n{'issue 17 row (' + str(n) + ' moves)':<44} {'ms':>8} {'baseline ms':>12} {'ratio':>7}  target")
+    for label, plv in (("time_ptp pl=0 / plain ruckig loop", np.zeros_like(pl)),
+                       ("time_ptp blended / plain ruckig loop", pl)):
+        _, t, t_loop = paired(lambda plv=plv: time_ptp(robot, path, fj, plv, 0.004),
+                              lambda: plain_ruckig_loop(robot, path, fj, 0.004), reps)
+        print(f"{label:<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} {t / t_loop:>6.1f}x  <= 5x")
+    tr, t_smooth, t_plain = paired(lambda: time_path(robot, path, fj, pl, mode="smooth"),
+                                   lambda: plain_toppra(robot, path, fj), max(2, reps // 2))
     print(f"{'smooth+torque (verified) / plain toppra':<44} {t_smooth * 1e3:>8.2f} {t_plain * 1e3:>12.2f} "
-          f"{t_smooth / t_plain:>6.2f}x  <= 1.3x  (cycle {tr.duration:.3f} s, toppra alone {d_plain:.3f} s)")
-
-
-def linear_rows(n: int) -> None:
-    """The timing stage of the grid job with every second move linear (MOVL at 200 mm/s),
-    against the same job all MOVJ, in the same run (selection excluded, verification
-    included). Target (issue 11): a MOVL move costs at most 3x a MOVJ move."""
-    from planner.pipeline import time_selection
-    base = grid_job(n)
-    mixed = {**base, "name": f"grid{n} half movl",
-             "waypoints": [{**w, "motion": "movl", "fl_mm_s": 200.0} if i % 2 else w
-                           for i, w in enumerate(base["waypoints"])]}
-    reps = {k: run_selection(parse_job(j), "paper") for k, j in (("movj", base), ("movl", mixed))}
-    out = {k: best(lambda r=r: time_selection(r, "ptp"), 3) for k, r in reps.items()}
-    (tj, t_j), (tl, t_l) = out["movj"], out["movl"]
-    per_movj = t_j / n
-    n_l = n // 2
-    per_movl = (t_l - (n - n_l) * per_movj) / n_l
-    print(f"\n{'job':<22} {'moves':>6} {'cycle s':>9} {'timing ms':>10} {'per move ms':>12}")
-    print(f"{'grid all MOVJ':<22} {n:>6} {tj.duration:>9.3f} {t_j * 1e3:>10.1f} {per_movj * 1e3:>12.3f}")
-    print(f"{'grid half MOVL':<22} {n:>6} {tl.duration:>9.3f} {t_l * 1e3:>10.1f} {t_l / n * 1e3:>12.3f}")
-    from planner.outputs.export import tcp_speeds          # forward kinematics of the samples, not the time law
-    speed = tcp_speeds(reps["movl"].robot, tl)
-    on_lines = np.zeros(len(tl.t), dtype=bool)
-    for i in range(1, n, 2):
-        on_lines |= (tl.t >= tl.segment_start[i]) & (tl.t <= tl.segment_start[i] + tl.durations[i])
-    print(f"one MOVL move costs {per_movl / per_movj:.2f}x one MOVJ move (target <= 3x; the MOVJ moves of the mixed "
-          f"job counted at the all-MOVJ job's cost); peak TCP speed on the lines {speed[on_lines].max() * 1e3:.1f} mm/s "
-          f"(feed 200)")
+          f"{t_smooth / t_plain:>6.2f}x  <= 1.3x  (cycle {tr.duration:.3f} s)")
 
 
 if __name__ == "__main__":

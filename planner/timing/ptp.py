@@ -150,20 +150,21 @@ def passing_velocities(q_path: np.ndarray, durations_stop: np.ndarray, limits: l
     """
     W = len(q_path) - 1
     v = np.zeros((W + 1, 6))
-    for i in range(1, W):      # waypoint i-1 in job numbering is path point i
-        f = pl_fraction(int(pl[i - 1]))
-        if f == 0.0:
-            continue
-        d_in, d_out = q_path[i] - q_path[i - 1], q_path[i + 1] - q_path[i]
-        m_in = d_in / max(durations_stop[i - 1], 1e-12)
-        m_out = d_out / max(durations_stop[i], 1e-12)
-        same = np.sign(d_in) * np.sign(d_out) > 0
-        lim_in, lim_out = limits[i - 1], limits[i]
-        speed = np.minimum(np.abs(m_in), np.abs(m_out))
-        speed = np.minimum(speed, f * np.minimum(lim_in.vel, lim_out.vel))
-        speed = np.minimum(speed, np.sqrt(2 * lim_in.acc * np.abs(d_in)))
-        speed = np.minimum(speed, np.sqrt(2 * lim_out.acc * np.abs(d_out)))
-        v[i] = np.where(same, np.sign(d_in) * speed, 0.0)
+    if W < 2:
+        return v
+    f = np.array([pl_fraction(int(pl[i - 1])) for i in range(1, W)])     # waypoint i-1 in job numbering is path point i
+    d = np.diff(q_path, axis=0)
+    d_in, d_out = d[:-1], d[1:]
+    dur = np.maximum(np.asarray(durations_stop, dtype=float), 1e-12)
+    m_in = d_in / dur[:-1, None]
+    m_out = d_out / dur[1:, None]
+    same = np.sign(d_in) * np.sign(d_out) > 0
+    vel, acc = np.array([x.vel for x in limits]), np.array([x.acc for x in limits])
+    speed = np.minimum(np.abs(m_in), np.abs(m_out))
+    speed = np.minimum(speed, f[:, None] * np.minimum(vel[:-1], vel[1:]))
+    speed = np.minimum(speed, np.sqrt(2 * acc[:-1] * np.abs(d_in)))
+    speed = np.minimum(speed, np.sqrt(2 * acc[1:] * np.abs(d_out)))
+    v[1:W] = np.where(same & (f[:, None] != 0.0), np.sign(d_in) * speed, 0.0)
     return v
 
 

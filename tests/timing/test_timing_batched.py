@@ -289,3 +289,41 @@ def test_batched_torque_constraint_equals_toppras():
         for g, r in zip(got.compute_constraint_params(path, grid), ref.compute_constraint_params(path, grid)):
             assert (g is None and r is None) or np.array_equal(g, r)
         assert cache["path"] is path
+
+
+def passing_velocities_one_by_one(q_path, durations_stop, limits, pl):
+    """The heuristic waypoint by waypoint, as it was written before issue 17 (the reference)."""
+    W = len(q_path) - 1
+    v = np.zeros((W + 1, 6))
+    for i in range(1, W):
+        f = int(pl[i - 1]) / 100.0
+        if f == 0.0:
+            continue
+        d_in, d_out = q_path[i] - q_path[i - 1], q_path[i + 1] - q_path[i]
+        m_in = d_in / max(durations_stop[i - 1], 1e-12)
+        m_out = d_out / max(durations_stop[i], 1e-12)
+        same = np.sign(d_in) * np.sign(d_out) > 0
+        lim_in, lim_out = limits[i - 1], limits[i]
+        speed = np.minimum(np.abs(m_in), np.abs(m_out))
+        speed = np.minimum(speed, f * np.minimum(lim_in.vel, lim_out.vel))
+        speed = np.minimum(speed, np.sqrt(2 * lim_in.acc * np.abs(d_in)))
+        speed = np.minimum(speed, np.sqrt(2 * lim_out.acc * np.abs(d_out)))
+        v[i] = np.where(same, np.sign(d_in) * speed, 0.0)
+    return v
+
+
+def test_passing_velocities_equal_waypoint_by_waypoint():
+    from planner.errors import TimingError
+    from planner.timing.ptp import passing_velocities
+    robot = load("staubli_tx40")
+    rng = np.random.default_rng(21)
+    for W in (1, 2, 3, 30):
+        qp = np.cumsum(rng.normal(0, 0.3, (W + 1, 6)), axis=0)
+        qp[W // 2] = qp[W // 2 - 1] if W > 2 else qp[W // 2]         # a move of zero length
+        fj = rng.uniform(10, 100, W)
+        limits = [move_limits(robot, f) for f in fj]
+        d = stop_durations(robot, qp[:-1], qp[1:], fj)
+        pl = rng.choice([0, 1, 30, 100], W)
+        assert np.array_equal(passing_velocities(qp, d, limits, pl), passing_velocities_one_by_one(qp, d, limits, pl))
+    with pytest.raises(TimingError, match="pl: expected 0..100, got 101"):
+        passing_velocities(qp, d, limits, np.full(W, 101))
