@@ -196,5 +196,34 @@ def speed_rows(n: int, reps: int = 7) -> None:
           f"{t_smooth / t_plain:>6.2f}x  <= 1.3x  (cycle {tr.duration:.3f} s)")
 
 
+
+def linear_rows(n: int) -> None:
+    """The timing stage of the grid job with every second move linear (MOVL at 200 mm/s),
+    against the same job all MOVJ, in the same run (selection excluded, verification
+    included). Target (issue 11): a MOVL move costs at most 3x a MOVJ move."""
+    from planner.pipeline import time_selection
+    base = grid_job(n)
+    mixed = {**base, "name": f"grid{n} half movl",
+             "waypoints": [{**w, "motion": "movl", "fl_mm_s": 200.0} if i % 2 else w
+                           for i, w in enumerate(base["waypoints"])]}
+    reps = {k: run_selection(parse_job(j), "paper") for k, j in (("movj", base), ("movl", mixed))}
+    out = {k: best(lambda r=r: time_selection(r, "ptp"), 3) for k, r in reps.items()}
+    (tj, t_j), (tl, t_l) = out["movj"], out["movl"]
+    per_movj = t_j / n
+    n_l = n // 2
+    per_movl = (t_l - (n - n_l) * per_movj) / n_l
+    print(f"\n{'job':<22} {'moves':>6} {'cycle s':>9} {'timing ms':>10} {'per move ms':>12}")
+    print(f"{'grid all MOVJ':<22} {n:>6} {tj.duration:>9.3f} {t_j * 1e3:>10.1f} {per_movj * 1e3:>12.3f}")
+    print(f"{'grid half MOVL':<22} {n:>6} {tl.duration:>9.3f} {t_l * 1e3:>10.1f} {t_l / n * 1e3:>12.3f}")
+    from planner.outputs.export import tcp_speeds          # forward kinematics of the samples, not the time law
+    speed = tcp_speeds(reps["movl"].robot, tl)
+    on_lines = np.zeros(len(tl.t), dtype=bool)
+    for i in range(1, n, 2):
+        on_lines |= (tl.t >= tl.segment_start[i]) & (tl.t <= tl.segment_start[i] + tl.durations[i])
+    print(f"one MOVL move costs {per_movl / per_movj:.2f}x one MOVJ move (target <= 3x; the MOVJ moves of the mixed "
+          f"job counted at the all-MOVJ job's cost); peak TCP speed on the lines {speed[on_lines].max() * 1e3:.1f} mm/s "
+          f"(feed 200)")
+
+
 if __name__ == "__main__":
     sys.exit(main())
