@@ -20,6 +20,14 @@ positions, which uses nothing of the time law but its positions.
 
 A violation raises :class:`TrajectoryViolation` naming the check, joint, time, value and limit:
 never a silent clip.
+
+The joint checks run on all moves at once (:func:`_check_moves_batched`: every sample of every
+move in one gather, the constant-jerk segments' extremes as one :class:`.trajectory.PhaseStack`,
+the smooth law's moves in one re-sampling and one inverse-dynamics call). They compute the same
+numbers as the move-by-move loop (:func:`_check_move`), which runs only when they find a
+violation, or a straight-line deviation within a relative 1e-6 of its tolerance (its sums are
+rounded in another order there): the loop then raises the first violation with its message, as
+before.
 """
 
 from __future__ import annotations
