@@ -57,6 +57,8 @@ def _engine(dt: float):
         cache = _ENGINES.by_dt = {}
     eng = cache.get(dt)
     if eng is None:
+        if len(cache) >= 8:            # a long-lived service sees few control periods: keep it small
+            cache.clear()
         from ruckig import InputParameter, Ruckig, Synchronization
         from ruckig import Trajectory as RTrajectory
         inp = InputParameter(6)
