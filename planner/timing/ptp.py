@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import TimingError
 from ..registry import BLENDS
 from .limits import MoveLimits, move_limits, pl_fraction
-from .trajectory import PhaseSegment, Trajectory, phase_segment, sample_segments
+from .trajectory import PhaseSegment, Trajectory, phase_segment, profile_values, sample_segments, segment_of_row
 
 if TYPE_CHECKING:
     from .linear import LinearSegment
@@ -96,6 +96,47 @@ _ZERO6 = [0.0] * 6
 
 def _ruckig(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool) -> PhaseSegment:
     return phase_segment(_calculate(q0, v0, q1, v1, lim, dt, a0, discrete))
+
+
+def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
+    """``ruckig_segment(q_from[n], 0, q_to[n], 0, limits[n], dt)`` for every n, the same numbers:
+    the profiles of all moves converted in one array and stretched to whole periods in one
+    operation each (:meth:`PhaseSegment.stretched`'s, per element)."""
+    flat: list[float] = []
+    out: list[PhaseSegment | None] = [None] * len(q_from)
+    rows, ks, durations, stretch = [], [], [], []
+    for n in range(len(q_from)):
+        traj = _calculate(q_from[n], _ZERO6, q_to[n], _ZERO6, limits[n], dt, None, False)
+        d = float(traj.duration)
+        m = _whole_periods(d, dt)
+        if not profile_values(traj, flat):       # brake pre-phases (not from rest): the general way
+            seg = phase_segment(traj)
+            out[n] = seg.stretched(m * dt) if m > 0 else seg
+            continue
+        k, duration = 1.0, d
+        if m > 0:                               # m > 0 needs d > 0
+            duration = float(m * dt)
+            k = duration / d
+            if k < 1.0 - 1e-12:
+                raise ValueError(f"stretched: {duration} s is shorter than the segment's {d} s")
+        rows.append(n)
+        ks.append(k)
+        durations.append(duration)
+        stretch.append(m > 0)
+    if rows:
+        X = np.array(flat, dtype=float).reshape(len(rows), -1, 38)
+        s = np.array(stretch)
+        if s.any():
+            k1 = np.array(ks)[s][:, None, None]
+            k2 = np.array([k ** 2 for k in ks])[s][:, None, None]
+            k3 = np.array([k ** 3 for k in ks])[s][:, None, None]
+            X[s, :, :7] = X[s, :, :7] * k1            # t k, j / k^3, v / k, a / k^2
+            X[s, :, 7:14] = X[s, :, 7:14] / k3
+            X[s, :, 22:30] = X[s, :, 22:30] / k1
+            X[s, :, 30:38] = X[s, :, 30:38] / k2
+        for r, n in enumerate(rows):
+            out[n] = segment_of_row(X[r], durations[r])
+    return out      # type: ignore[return-value]
 
 
 def _whole_periods(duration: float, dt: float) -> int:
@@ -225,9 +266,11 @@ def time_ptp(robot, q_path: np.ndarray, fj, pl, dt: float = 0.004, blend: str = 
         if i not in overlaps:
             pl[i] = 0
     if not any(pl[i] > 0 and i not in overlaps for i in range(W - 1)):     # no joint move passes a waypoint
-        zero = np.zeros(6)
-        segments = [s if s is not None else ruckig_segment(q_path[i], zero, q_path[i + 1], zero, limits[i], dt)
-                    for i, s in enumerate(stop)]
+        joint = [i for i in range(W) if stop[i] is None]
+        segments = list(stop)
+        for i, seg in zip(joint, _stop_segments(q_path[joint], q_path[[i + 1 for i in joint]],
+                                                [limits[i] for i in joint], dt)):
+            segments[i] = seg
     else:
         if blend not in BLENDS:
             raise TimingError(f"blend: expected {' or '.join(map(repr, BLENDS))}, got {blend!r}")

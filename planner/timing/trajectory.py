@@ -92,31 +92,46 @@ class PhaseSegment:
         return qmin, qmax, vmax, amax, jmax
 
 
-def profile_array(traj):
-    """A ruckig ``Trajectory`` without brake pre-phases as one (n, 38) array, each row a joint's
-    ``t (7), j (7), p (8), v (8), a (8)``; None when a joint brakes first (or the profile has
-    other lengths)."""
+def profile_values(traj, into: list) -> bool:
+    """Append a ruckig ``Trajectory``'s profiles to the flat list ``into``, joint by joint
+    ``t (7), j (7), p (8), v (8), a (8)`` (38 numbers); False (and ``into`` unchanged) when a
+    joint brakes first or the profile has other lengths (then :func:`phase_segment` reads it)."""
     profiles = traj.profiles[0]          # one copy of ruckig's profiles (each access copies them all)
     if any(pr.brake.duration > 0 for pr in profiles):
-        return None
-    flat: list[float] = []             # one flat list, one conversion (numpy's nested-list path is slower)
+        return False
+    mark = len(into)
     for pr in profiles:
-        flat.extend(pr.t)
-        flat.extend(pr.j)
-        flat.extend(pr.p)
-        flat.extend(pr.v)
-        flat.extend(pr.a)
-    if len(flat) != 38 * len(profiles):      # not ruckig's 7-phase profile: the general reader
+        into.extend(pr.t)
+        into.extend(pr.j)
+        into.extend(pr.p)
+        into.extend(pr.v)
+        into.extend(pr.a)
+    if len(into) - mark != 38 * len(profiles):
+        del into[mark:]
+        return False
+    return True
+
+
+def profile_array(traj):
+    """A ruckig ``Trajectory`` without brake pre-phases as one (n, 38) array (the layout of
+    :func:`profile_values`, one conversion: numpy's nested-list path is slower); None when a joint
+    brakes first (or the profile has other lengths)."""
+    flat: list[float] = []
+    if not profile_values(traj, flat):
         return None
-    return np.array(flat, dtype=float).reshape(len(profiles), 38)
+    return np.array(flat, dtype=float).reshape(-1, 38)
+
+
+def segment_of_row(X: np.ndarray, duration: float) -> PhaseSegment:
+    """The PhaseSegment of one (n, 38) profile array (:func:`profile_values`' layout), as views."""
+    return PhaseSegment(duration=duration, t=X[:, :7], j=X[:, 7:14], p=X[:, 14:22], v=X[:, 22:30], a=X[:, 30:38])
 
 
 def phase_segment(traj) -> PhaseSegment:
     """A ruckig ``Trajectory``'s per-joint profiles (brake pre-phases included) as one PhaseSegment."""
     X = profile_array(traj)
     if X is not None:                 # the common case: 7 phases on every joint
-        return PhaseSegment(duration=float(traj.duration), t=X[:, :7], j=X[:, 7:14], p=X[:, 14:22], v=X[:, 22:30],
-                            a=X[:, 30:38])
+        return segment_of_row(X, float(traj.duration))
     profiles = traj.profiles[0]
     brakes = [pr.brake for pr in profiles]
     rows = []

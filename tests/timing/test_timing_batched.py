@@ -327,3 +327,20 @@ def test_passing_velocities_equal_waypoint_by_waypoint():
         assert np.array_equal(passing_velocities(qp, d, limits, pl), passing_velocities_one_by_one(qp, d, limits, pl))
     with pytest.raises(TimingError, match="pl: expected 0..100, got 101"):
         passing_velocities(qp, d, limits, np.full(W, 101))
+
+
+@pytest.mark.parametrize("dt", [0.004, 0.0008])
+def test_stop_segments_in_one_array_equal_ruckig_segment(dt):
+    """The pl = 0 path's batched conversion and stretch give ruckig_segment's segments (zero-length
+    moves kept at zero duration)."""
+    from planner.timing.ptp import _stop_segments
+    robot = load("abb_irb1200")
+    rng = np.random.default_rng(8)
+    q0, q1 = random_moves(robot, rng, 50)
+    limits = [move_limits(robot, f) for f in rng.uniform(5, 100, 50)]
+    z = np.zeros(6)
+    got = _stop_segments(q0, q1, limits, dt)
+    for g, a, b, lim in zip(got, q0, q1, limits):
+        same_segment(g, ruckig_segment(a, z, b, z, lim, dt))
+        same_segment(g, fresh_ruckig_segment(a, z, b, z, lim, dt))
+    assert got[0].duration == 0.0 and got[1].duration > 0
