@@ -267,10 +267,9 @@ def time_ptp(robot, q_path: np.ndarray, fj, pl, dt: float = 0.004, blend: str = 
             pl[i] = 0
     if not any(pl[i] > 0 and i not in overlaps for i in range(W - 1)):     # no joint move passes a waypoint
         joint = [i for i in range(W) if stop[i] is None]
-        segments = list(stop)
-        for i, seg in zip(joint, _stop_segments(q_path[joint], q_path[[i + 1 for i in joint]],
-                                                [limits[i] for i in joint], dt)):
-            segments[i] = seg
+        made = dict(zip(joint, _stop_segments(q_path[joint], q_path[[i + 1 for i in joint]],
+                                              [limits[i] for i in joint], dt)))
+        segments: list = [made[i] if s is None else s for i, s in enumerate(stop)]
     else:
         if blend not in BLENDS:
             raise TimingError(f"blend: expected {' or '.join(map(repr, BLENDS))}, got {blend!r}")

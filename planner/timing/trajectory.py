@@ -360,8 +360,9 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
     phase = [i for i, seg in enumerate(segments) if isinstance(seg, PhaseSegment) and seg.t.shape[0] == 6]
     if phase:
         every = len(phase) == len(segments)
-        at = slice(None) if every else np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in phase])
-        if every or len(at):
+        at: slice | np.ndarray = (slice(None) if every else
+                                  np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in phase]))
+        if every or len(t[at]):
             stack_of = np.full(len(segments), -1)
             stack_of[phase] = np.arange(len(phase))
             out = PhaseStack([segments[i] for i in phase]).evaluate(stack_of[seg_of[at]], t[at] - starts[seg_of[at]])

@@ -256,7 +256,7 @@ def _smooth_between_batched(robot, traj, moves, lims, torque, used, fines) -> bo
         Lm = np.array([getattr(lims[i], key) for i in moves])
         if np.any(val > Lm * (1 + LIMIT_REL_TOL) + 1e-12):
             return False
-    if tau_j is not None:
+    if tau_j is not None and Lt is not None:
         if np.any(tau_j > Lt * (1 + LIMIT_REL_TOL)):
             return False
         used["torque"] = max(used.get("torque", 0.0), float((tau_j / Lt).max()))
