@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -275,6 +276,41 @@ class QuinticSegment:
         T = self.duration
         return (np.minimum(self.q0, self.q1), np.maximum(self.q0, self.q1), d * S1_MAX / T,
                 d * S2_MAX / T ** 2, d * S3_MAX / T ** 3)
+
+
+@dataclass(frozen=True, eq=False)
+class SmoothSegment:
+    """The part of the global time law between two waypoints (for the verifier)."""
+
+    traj: Any          # toppra ParametrizeConstAccel (toppra has no type information)
+    t0: float
+    duration: float
+
+    def evaluate(self, tau):
+        t = np.clip(self.t0 + np.asarray(tau, dtype=float), 0.0, self.traj.duration)
+        return (*const_accel_eval(self.traj, t), None)
+
+
+def const_accel_eval(out, ts: np.ndarray):
+    """``out.eval(ts), out.evald(ts), out.evaldd(ts)`` of a toppra ``ParametrizeConstAccel``, the
+    same numbers bit for bit, in one vectorised pass: toppra finds the path parameter of each
+    time in a Python loop, three times over. Falls back to toppra's own calls where the
+    parametrisation does not have the attributes read here (another toppra version)."""
+    ts = np.asarray(ts, dtype=float)
+    try:
+        t_k, u_k, v_k, s_k, path = out._ts, out._us, out._velocities, out._ss, out._path
+    except AttributeError:
+        return out.eval(ts), out.evald(ts), out.evaldd(ts)
+    # toppra's ParametrizeConstAccel._eval_params, per element the same operations
+    idx = np.searchsorted(t_k, ts, side="right") - 1
+    idx = np.where(idx == len(u_k), idx - 1, idx)
+    dt = ts - t_k[idx]
+    us = u_k[idx]
+    vs = v_k[idx] + dt * us
+    ss = s_k[idx] + dt * v_k[idx] + 0.5 * dt ** 2 * us
+    p1 = path(ss, 1)
+    return (path(ss), np.multiply(p1, vs[:, np.newaxis]),
+            np.multiply(path(ss, 2), vs[:, np.newaxis] ** 2) + np.multiply(p1, us[:, np.newaxis]))
 
 
 @dataclass(frozen=True, eq=False)

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from .limits import move_limits
-from .trajectory import PhaseSegment, PhaseStack, Trajectory
+from .trajectory import PhaseSegment, PhaseStack, SmoothSegment, Trajectory, const_accel_eval
 
 #: relative slack on velocity / acceleration / jerk limits (float round-off of the profiles)
 LIMIT_REL_TOL = 1e-6
@@ -147,7 +147,6 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     as the move by move loop leaves them when nothing fails, or None when anything fails or comes
     near a tolerance that the two compute in a different order (the loop then finds the first
     violation and raises it, with its message)."""
-    from .smooth import SmoothSegment
     W = len(traj.segments)
     t = traj.t
     pl = np.asarray(pl)
@@ -239,7 +238,6 @@ def _smooth_between_batched(robot, traj, moves, lims, torque, used, fines) -> bo
             for i in moves]
     n = np.array([len(x) for x in taus])
     cut = np.concatenate([[0], np.cumsum(n)])
-    from .smooth import const_accel_eval
     src = segs[moves[0]].traj
     if any(segs[i].traj is not src for i in moves):
         return _smooth_each(robot, traj, moves, lims, torque, used, fines)
