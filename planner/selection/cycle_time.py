@@ -66,44 +66,10 @@ def _limits(robot, fj: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
     """Durations (N,) s of the rest-to-rest moves ``q_from[n] -> q_to[n]`` ((N, 6) rad each) at
-    joint feed ``fj`` (percent, a number or (N,)): exactly
-    ``ruckig_segment(q_from[n], 0, q_to[n], 0, move_limits(robot, fj[n]), dt).duration`` (the
-    continuous phase-synchronised duration stretched to ``ceil(T / dt - 1e-9)`` periods; a move
-    of zero length lasts ruckig's own 0), with one Ruckig object reused for every move.
-
-    The same signature and meaning as ``planner.timing.ptp.stop_durations`` (added elsewhere in
-    issue 17): the merge replaces this function with that import."""
-    from ruckig import InputParameter, Result, Ruckig, RuckigError, Synchronization, Trajectory
-
-    from ..errors import TimingError
-    qa = np.atleast_2d(np.asarray(q_from, dtype=float))
-    qb = np.atleast_2d(np.asarray(q_to, dtype=float))
-    qa, qb = np.broadcast_arrays(qa, qb)
-    fjs = np.broadcast_to(np.asarray(fj, dtype=float), (len(qa),))
-    otg, inp, traj = Ruckig(6), InputParameter(6), Trajectory(6)
-    inp.current_velocity = inp.current_acceleration = [0.0] * 6
-    inp.target_velocity = inp.target_acceleration = [0.0] * 6
-    inp.synchronization = Synchronization.Phase       # continuous duration: ruckig's default
-    out = np.empty(len(qa))
-    fj_now = None
-    ok = (Result.Working, Result.Finished)
-    for n, (a, b) in enumerate(zip(qa.tolist(), qb.tolist())):
-        if fjs[n] != fj_now:
-            fj_now = fjs[n]
-            v, acc, jerk = _limits(robot, fj_now)
-            inp.max_velocity, inp.max_acceleration, inp.max_jerk = v.tolist(), acc.tolist(), jerk.tolist()
-        inp.current_position = a
-        inp.target_position = b
-        try:
-            res = otg.calculate(inp, traj)
-        except RuckigError as exc:
-            raise TimingError(f"ruckig rejected the move: {exc}") from None
-        if res not in ok:
-            raise TimingError(f"ruckig could not compute the move: {res}")
-        T = traj.duration
-        k = int(math.ceil(T / dt - _CEIL_SLACK))
-        out[n] = k * dt if k > 0 else T
-    return out
+    joint feed ``fj`` (percent, a number or (N,)): :func:`planner.timing.ptp.stop_durations`
+    (exactly ``ruckig_segment(...).duration``, one reused ruckig object), imported when needed."""
+    from ..timing.ptp import stop_durations
+    return stop_durations(robot, q_from, q_to, fj, dt)
 
 
 def joint_stop_times(d: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.ndarray) -> np.ndarray:
