@@ -9,7 +9,7 @@ come from a :class:`~planner.selection.weights.Profile`; a term whose weight is 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,8 +20,6 @@ from kinematics.variants import Variants
 from .weights import Profile
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
-
     from robots import RobotSpec
 
 
@@ -34,7 +32,6 @@ class Context:
     fj: np.ndarray         # (W,) joint feed percent of each waypoint's move
     theta5_offset: float   # D-H offset and sign of J5 (wrist-crossing test in D-H terms)
     theta5_sign: float
-    memo: dict = field(default_factory=dict)   # scratch of one selection run (see _scaled)
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,18 +77,43 @@ def clearance_penalty(profile: Profile, dist_m: np.ndarray, clearance_m: float) 
 
 # ----------------------------------------------------------------------------- edge terms
 # An edge term returns the (Kb, Ka) matrix [to, from]: the DP's min and argmin then run along
-# contiguous rows. Distances come from scipy's cdist, which never builds the (Kb, Ka, 6) array.
-# With ``pair=True`` the two sides are the same length (consecutive candidates of one path, ``i``
-# an array of move indices) and the term returns the (n,) costs of those moves: the cost
-# breakdown of the chosen path, vectorised.
-_CDIST: list[Callable[..., np.ndarray]] = []
+# contiguous rows. The sides may carry leading batch dimensions (``q`` (B, K, 6), ``branch`` (B, K),
+# ``i`` (B,) move indices): the term then returns (B, Kb, Ka), B moves at once, each entry the
+# same number as the move alone (every operation is elementwise). With ``pair=True`` the two sides
+# are the same length (consecutive candidates of one path, ``i`` an array of move indices) and the
+# term returns the (n,) costs of those moves: the cost breakdown of the chosen path, vectorised.
+
+#: Which candidate fields each term reads (the recursion stacks only these, rung batch by batch).
+READS = {"motion": ("q",), "time": ("q",), "wrist_cross": ("q",), "config_change": ("branch",), "max_step": ("q",),
+         "wrist": ("sin_theta5",), "shoulder": ("shoulder_m",), "elbow": ("elbow",), "limit": ("limit_margin",)}
 
 
-def _cdist(qb: np.ndarray, qa: np.ndarray, metric: str) -> np.ndarray:
-    if not _CDIST:   # scipy is imported on first use only (a CLI start does not pay for it)
-        from scipy.spatial.distance import cdist
-        _CDIST.append(cdist)
-    return _CDIST[0](qb, qa, metric)
+def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str) -> np.ndarray:
+    """Distances between every row of ``xb`` (..., Kb, n) and of ``xa`` (..., Ka, n): (..., Kb, Ka),
+    ``cityblock`` (sum_j |xb_j - xa_j|, summed in order j = 0, 1, ...) or ``chebyshev``
+    (max_j |xb_j - xa_j|); the same numbers as ``scipy.spatial.distance.cdist`` (tested).
+
+    Plain numpy, one coordinate at a time over the whole (..., Kb, Ka) block (never the
+    (..., Kb, Ka, n) differences). Each coordinate's differences ``xb_j - xa_j`` come from a
+    matrix product ``[xb_j, 1] @ [1, -xa_j]`` (inner dimension 2): both products are exact, so
+    each entry is the one rounding of ``xb_j - xa_j``, bit for bit the broadcast subtraction,
+    written about twice as fast as numpy's broadcasting loop over short rows (measured)."""
+    reduce = {"cityblock": np.add, "chebyshev": np.maximum}[metric]
+    (kb, n), ka = xb.shape[-2:], xa.shape[-2]
+    lhs = np.empty(xb.shape[:-2] + (n, kb, 2))        # leading dimensions broadcast in the products
+    lhs[..., 0] = np.moveaxis(xb, -1, -2)
+    lhs[..., 1] = 1.0
+    rhs = np.empty(xa.shape[:-2] + (n, 2, ka))
+    rhs[..., 0, :] = 1.0
+    np.negative(np.moveaxis(xa, -1, -2), out=rhs[..., 1, :])
+    out = np.matmul(lhs[..., 0, :, :], rhs[..., 0, :, :])
+    np.abs(out, out=out)
+    tmp = np.empty_like(out)
+    for j in range(1, n):
+        np.matmul(lhs[..., j, :, :], rhs[..., j, :, :], out=tmp)
+        np.abs(tmp, out=tmp)
+        reduce(out, tmp, out=out)
+    return out
 
 
 def joint_motion(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
@@ -99,19 +121,7 @@ def joint_motion(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.nd
     w = ctx.profile.motion * np.asarray(ctx.profile.joint_weights)   # >= 0: |w dq| = w |dq|
     if pair:
         return np.abs(b.q - a.q) @ w
-    return _cdist(_scaled(ctx, b.q, w), _scaled(ctx, a.q, w), "cityblock")
-
-
-def _scaled(ctx: Context, q: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """``q * w``, remembered for the rung's second use (as the next move's start)."""
-    hit = ctx.memo.get(id(q))
-    if hit is not None and hit[0] is q:
-        return hit[1]
-    if len(ctx.memo) > 4:
-        ctx.memo.clear()
-    out = q * w
-    ctx.memo[id(q)] = (q, out)
-    return out
+    return pairwise(b.q * w, a.q * w, "cityblock")
 
 
 def move_time(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
@@ -119,8 +129,9 @@ def move_time(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarr
     v = np.asarray(ctx.robot.max_vel)
     if pair:
         return ctx.profile.time * (np.abs(b.q - a.q) / (v[None, :] * (ctx.fj[i] / 100.0)[:, None])).max(axis=1)
-    s = 1.0 / (v * (ctx.fj[i] / 100.0))
-    return ctx.profile.time * _cdist(b.q * s, a.q * s, "chebyshev")
+    s = 1.0 / (v * (np.asarray(ctx.fj[i])[..., None] / 100.0))      # (6,), or (B, 6) for B moves
+    s = s[..., None, :]
+    return ctx.profile.time * pairwise(b.q * s, a.q * s, "chebyshev")
 
 
 def crosses_pi_multiple(ta, tb) -> np.ndarray:
@@ -141,7 +152,8 @@ def wrist_crossing(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.
     if pair:
         return ctx.profile.wrist_cross * crosses_pi_multiple(theta5_dh(ctx, a.q), theta5_dh(ctx, b.q))
     xa, xb = theta5_dh(ctx, a.q) / math.pi, theta5_dh(ctx, b.q) / math.pi
-    cross = (np.maximum.outer(np.ceil(xb), np.ceil(xa)) - np.minimum.outer(np.floor(xb), np.floor(xa))) >= 2.0
+    xa, xb = xa[..., None, :], xb[..., :, None]
+    cross = (np.maximum(np.ceil(xb), np.ceil(xa)) - np.minimum(np.floor(xb), np.floor(xa))) >= 2.0
     return ctx.profile.wrist_cross * cross
 
 
@@ -155,7 +167,7 @@ def config_change(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.n
     """Count of configuration labels (shoulder, elbow, wrist) that differ."""
     if pair:
         return ctx.profile.config_change * _LABEL_DIFF[b.branch, a.branch]
-    return ctx.profile.config_change * _LABEL_DIFF[b.branch][:, a.branch]
+    return ctx.profile.config_change * _LABEL_DIFF[b.branch[..., :, None], a.branch[..., None, :]]
 
 
 def max_step(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
@@ -163,7 +175,7 @@ def max_step(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarra
     s = 1.0 / np.radians(ctx.profile.max_step_deg)  # type: ignore[arg-type]  # not None: EDGE_TERMS runs this term only then
     if pair:
         return np.where((np.abs(b.q - a.q) * s).max(axis=1) > 1.0, np.inf, 0.0)
-    return np.where(_cdist(b.q * s, a.q * s, "chebyshev") > 1.0, np.inf, 0.0)
+    return np.where(pairwise(b.q * s, a.q * s, "chebyshev") > 1.0, np.inf, 0.0)
 
 
 #: (name, function, active(profile)) — the order is the order of the cost breakdown.

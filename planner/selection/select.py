@@ -9,10 +9,14 @@ The minimum over all paths is found exactly by the Viterbi recursion
     A_0(b) = N_0(b) + E_0(s, b), \\qquad
     A_i(b) = N_i(b) + \\min_a \\left(A_{i-1}(a) + E_i(a, b)\\right)
 
-keeping only the back-pointers (memory O(waypoints x candidates)); each rung-to-rung cost
-matrix is computed vectorised, in blocks of whole rows of at most :data:`EDGE_BLOCK` entries, so
-that memory stays bounded for large rungs (the work still grows as the product of the two rung
-sizes: :data:`planner.selection.candidates.MAX_CANDIDATES` bounds each rung).
+keeping only the back-pointers (uint8 or uint16, W x K bytes or twice that). The edge terms of
+many moves are computed at once, in batches of consecutive rungs of at most
+:data:`BATCH_ENTRIES` entries together ((B, Kb, Ka) arrays, short rungs padded with candidates
+of cost inf); only the min-plus step runs rung by rung, two numpy calls per rung. A move between
+large rungs is a batch of its own, computed in blocks of whole rows, so memory stays bounded
+whatever the rung sizes (the work still grows as the product of the two rung sizes:
+:data:`planner.selection.candidates.MAX_CANDIDATES` bounds each rung). Every entry is the same
+floating-point sum as a move computed alone, so the result does not depend on the batches.
 
 Ties: ``np.argmin`` takes the first minimum, so among paths of exactly equal cost the one with
 the lower candidate index wins at each rung (walking back from the end): candidates are ordered
@@ -32,18 +36,16 @@ import kinematics
 from kinematics.labels import BRANCH_LABELS
 
 from .candidates import Candidates
-from .costs import EDGE_TERMS, NODE_TERMS, Context, Side, crosses_pi_multiple, theta5_dh
+from .costs import EDGE_TERMS, NODE_TERMS, READS, Context, Side, crosses_pi_multiple, theta5_dh
 from .weights import Profile
 
 #: Moves whose end points are within this many degrees of theta5 = 0/180 are near-singular.
 NEAR_SINGULAR_DEG = 5.0
 
-#: Most entries of one move's (Kb, Ka) cost matrix computed at once. A move between larger
-#: rungs is computed in blocks of whole rows (candidates of the later rung): the min-plus step
-#: ``min_a (A(a) + E(a, b))`` of each row depends on that row only, so the result is the same
-#: bit for bit, and the recursion's peak memory stays ~8 bytes x EDGE_BLOCK x (active edge
-#: terms + 2) whatever the rung sizes (~8 MB per term). Smaller rung pairs (the common case:
-#: 64 x 64 is 4,096 entries) are one block, as before.
+#: Most entries of one move's (Kb, Ka) cost matrix computed at once (an upper bound on the
+#: batches of :data:`BATCH_ENTRIES`, too). A move between larger rungs is computed in blocks of
+#: whole rows (candidates of the later rung): the min-plus step ``min_a (A(a) + E(a, b))`` of each
+#: row depends on that row only, so the result is the same bit for bit.
 EDGE_BLOCK = 1 << 20
 
 
@@ -125,25 +127,6 @@ def _active(profile: Profile):
     return nodes, edges
 
 
-def _node_costs(ctx, nodes, cands) -> tuple[dict, np.ndarray]:
-    """Every active node term on every rung in one vectorised call per term: the terms over all
-    candidates concatenated (name -> (sum K,)) and the rung bounds into them."""
-    flat = cands.flat
-    if not nodes:
-        return {}, flat["offsets"]
-    cat = Side(*(flat[f] for f in _FIELDS))
-    return {n: f(ctx, cat) for n, f in nodes}, flat["offsets"]
-
-
-def _edge_terms(ctx, edges, a: Side, b: Side, i: int, extra=None) -> dict:
-    """Every active edge term of the move into rung ``i``: name -> (Kb, Ka); ``extra``: the
-    caller's terms of that move (:func:`select`'s ``edge_extra``), each (Kb, Ka) or (Kb, 1)."""
-    mats = {n: f(ctx, a, b, i) for n, f in edges}
-    if extra is not None:
-        mats.update(extra)
-    return mats
-
-
 def _extra_terms(edge_extra, i: int, prev: Side, rung: Side) -> dict | None:
     """``edge_extra``'s terms of move ``i`` as a dict (a bare matrix is the linear move's, ``movl``)."""
     if edge_extra is None:
@@ -152,18 +135,6 @@ def _extra_terms(edge_extra, i: int, prev: Side, rung: Side) -> dict | None:
     if ex is None or isinstance(ex, dict):
         return ex or None
     return {"movl": ex}
-
-
-def _rows(s: Side, lo: int, hi: int) -> Side:
-    """Candidates ``lo:hi`` of a rung, as a side (views)."""
-    return Side(*(getattr(s, f)[lo:hi] for f in _FIELDS))
-
-
-def _blocks(Kb: int, Ka: int, block: int) -> list[tuple[int, int]]:
-    """Row ranges of a (Kb, Ka) move computed at once: whole rows, at most ``block`` entries
-    (at least one row)."""
-    step = max(1, block // max(Ka, 1))
-    return [(lo, min(Kb, lo + step)) for lo in range(0, Kb, step)]
 
 
 def make_context(robot, profile: Profile, fj: np.ndarray) -> Context:
@@ -190,7 +161,9 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
         where a linear move cannot keep its configuration; named ``movl`` in the breakdown) or
         a dict of named terms, each (Kb, Ka) or (Kb, 1) (a node term of the rung), added to
         move ``i``'s edge cost (the cell's refused moves and clearance cost,
-        :mod:`planner.selection.collision`).
+        :mod:`planner.selection.collision`). Called once per move, in order, with the previous
+        rung itself (the start side for move 0), and not after the move where every cost
+        became infinite.
     block : int
         Most entries of one move's cost matrix computed at once (:data:`EDGE_BLOCK`); the
         result does not depend on it.
@@ -204,126 +177,226 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
     ctx = make_context(robot, profile, fj)
     nodes, edges = _active(profile)
     start = start_side(robot, np.asarray(q_start, dtype=float))
-    node_terms, nb = _node_costs(ctx, nodes, cands)
-    if not nodes and [n for n, _ in edges] == ["motion"] and edge_extra is None:
-        # the common profiles (paper, uniform): one weighted-L1 term. The same recursion without
-        # the term dispatch, ~25% less time per rung; the brute-force tests cover both loops.
-        back, acc = _motion_only_recursion(ctx, start, cands, block)
-    else:
-        hard = profile.max_step_deg is not None or edge_extra is not None   # only these can make a cost inf
-        back, acc, stuck = _recursion(ctx, edges, node_terms, nb, start, cands, edge_extra, hard, block)
-        if stuck is not None:
-            return _failed(SelectionStatus.INFEASIBLE, W, profile,
-                           [(stuck, f"waypoints[{stuck}]: no candidate can be reached from the previous waypoint "
-                                    f"within the hard constraints (max_step_deg, or a linear move's configuration)")])
-    # walk back
-    idx = np.empty(W, dtype=np.int64)
-    idx[-1] = int(np.argmin(acc))
-    for i in range(W - 1, 0, -1):
-        idx[i - 1] = back[i][idx[i]]
+    hard = profile.max_step_deg is not None or edge_extra is not None   # only these can make a cost inf
+    back, acc, stuck = _recursion(ctx, edges, nodes, start, cands.rungs, edge_extra, hard, block)
+    if stuck is not None:
+        return _failed(SelectionStatus.INFEASIBLE, W, profile,
+                       [(stuck, f"waypoints[{stuck}]: no candidate can be reached from the previous waypoint "
+                                f"within the hard constraints (max_step_deg, or a linear move's configuration)")])
+    idx = _walk_back(back, int(np.argmin(acc)), W)
     cost = float(acc[idx[-1]])
-    breakdown = _breakdown(ctx, nodes, edges, node_terms, nb, start, cands, idx, edge_extra)
-    return _summarise(ctx, start, cands, idx, cost, breakdown)
+    need = _FIELDS if edge_extra is not None else \
+        {"q", "branch", "sin_theta5"} | {f for n, _ in nodes + edges for f in READS[n]}
+    path = _path_side(start, cands.rungs, idx, need)
+    breakdown = _breakdown(ctx, nodes, edges, path, cands, idx, edge_extra)
+    return _summarise(ctx, path, idx, cost, breakdown)
 
 
-def _recursion(ctx, edges, node_terms, nb, start: Side, cands, edge_extra, hard: bool, block: int):
-    """The Viterbi recursion over any set of terms: back-pointers, the final costs, and the rung
-    where every cost became infinite (a hard constraint), or None. Each move's (Kb, Ka) costs
-    are computed in blocks of whole rows of at most ``block`` entries (:data:`EDGE_BLOCK`)."""
-    node_total = sum(node_terms.values()) if node_terms else None
+# ----------------------------------------------------------------------------- the recursion
+#: Most (to, from) entries of the moves computed together in one batch of consecutive rungs
+#: (B moves of Kb x Ka entries each, B * Kb * Ka at most this, and at most ``block``): the edge
+#: terms of the batch are evaluated at once, (B, Kb, Ka) arrays of a few hundred kB that stay in
+#: the cache; only the min-plus step ``min_a (A(a) + E(a, b))`` runs rung by rung (two numpy
+#: calls per rung, three with node terms), and the argmin of the whole batch is one call after
+#: it. Measured (experiments/bench_select.py): 2**14 to 2**16 are alike; smaller batches pay the
+#: per-batch overhead, larger ones leave the cache.
+BATCH_ENTRIES = 1 << 15
+
+
+def _batches(sizes: list[int], budget: int):
+    """Consecutive rung ranges ``(lo, hi, Kp)`` whose moves fit ``budget`` entries together, every
+    rung of a range (and the one before it) padded to ``Kp`` candidates; a move above the budget is
+    a range of its own (its rows are then split, :func:`_rows_of`)."""
+    n = len(sizes)
+    lo = 0
+    prev = 1                              # the start: a rung of one
+    while lo < n:
+        kp = max(prev, sizes[lo])
+        hi = lo + 1
+        while hi < n:
+            k2 = max(kp, sizes[hi])
+            if (hi + 1 - lo) * k2 * k2 > budget:
+                break
+            kp, hi = k2, hi + 1
+        yield lo, hi, kp
+        prev = sizes[hi - 1]
+        lo = hi
+
+
+def _stack(rungs, fields, kp: int) -> dict:
+    """The ``fields`` of consecutive rungs stacked, (n, kp, ...), short rungs padded with zeros
+    (finite: a padded candidate's cost is set to inf by the recursion, never read)."""
+    out = {}
+    same = all(len(r.q) == kp for r in rungs)
+    for f in fields:
+        parts = [getattr(r, f) for r in rungs]
+        if same:
+            out[f] = np.stack(parts)
+        else:
+            arr = np.zeros((len(parts), kp) + parts[0].shape[1:], dtype=parts[0].dtype)
+            for k, x in enumerate(parts):
+                arr[k, :len(x)] = x
+            out[f] = arr
+    return out
+
+
+def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, block: int):
+    """The Viterbi recursion, in batches of consecutive rungs (:data:`BATCH_ENTRIES`): the
+    back-pointers (a list of ``(first rung, (n, Kp) array)``, uint8 or uint16), the final costs,
+    and the rung where every cost became infinite (a hard constraint), or None.
+
+    Each entry is computed as before issue 17, term by term in :data:`EDGE_TERMS` order then the
+    caller's terms, plus the previous costs, so the result is the same bit for bit whatever the
+    batches (padding only adds columns of cost inf, and rows that are never read)."""
+    fields = sorted({f for n, _ in edges + nodes for f in READS[n]} | {"q"}, key=_FIELDS.index)
+    sizes = [len(r.q) for r in rungs]
+    budget = max(1, min(block, BATCH_ENTRIES))
+    inf = np.inf
     back = []
-    prev: Side = start
     acc = np.zeros(1)
-    aranges: dict[int, np.ndarray] = {}
-    for i, s in enumerate(cands.rungs):   # a Rung has every attribute the terms read
-        extra = _extra_terms(edge_extra, i, prev, s)
-        Kb = len(s.q)
-        parts = _blocks(Kb, len(prev.q), block)
-        arg = np.empty(Kb, dtype=np.int32)
-        best = np.empty(Kb)
-        for lo, hi in parts:
-            part = s if len(parts) == 1 else _rows(s, lo, hi)
-            mats = _edge_terms(ctx, edges, prev, part, i, None if extra is None else
-                               {k: v[lo:hi] for k, v in extra.items()})
-            if len(mats) == 1:
-                total = next(iter(mats.values()))
-                total += acc                           # in place: the block is this move's own
-            elif mats:
-                total = sum(mats.values()) + acc
+    for lo, hi, kp in _batches(sizes, budget):
+        prev_rung = start if lo == 0 else rungs[lo - 1]
+        st = _stack([prev_rung] + rungs[lo:hi], fields, kp)
+        n = hi - lo
+        a = Side(*(st[f][:-1] if f in st else None for f in _FIELDS))   # the moves' from and to sides
+        b = Side(*(st[f][1:] if f in st else None for f in _FIELDS))
+        node_total = None
+        if nodes:
+            node_total = sum(f(ctx, b) for _, f in nodes)
+        ka = len(acc)
+        if ka != kp:                        # the previous batch's last rung, padded
+            acc = np.concatenate([acc, np.full(kp - ka, inf)])
+        padded = [k for k in range(n) if sizes[lo + k] != kp]
+        if padded and node_total is None:
+            node_total = np.zeros((n, kp))
+        for k in padded:
+            node_total[k, sizes[lo + k]:] = inf
+        moves = np.arange(lo, hi)
+        accs = np.empty((n, kp))
+        arg = np.empty((n, kp), dtype=np.uint8 if kp <= 256 else np.uint16)
+        rows = _rows_of(kp, kp, n, budget)
+        whole = len(rows) == 1
+        extras: list = [None] * n
+        for r0, r1 in rows:
+            part = b if whole else Side(*(None if x is None else x[:, r0:r1] for x in _sides(b)))
+            E = _edge_sum(ctx, edges, a, part, moves, n, r1 - r0, kp)
+            if whole and edge_extra is None:
+                # the hot loop: two numpy calls per rung (three with node terms), nothing else
+                reduce = np.minimum.reduce
+                if node_total is None:
+                    for Ek, out in zip(E, accs):
+                        Ek += acc
+                        reduce(Ek, 1, None, out)
+                        acc = out
+                else:
+                    for Ek, out, nk in zip(E, accs, node_total):
+                        Ek += acc
+                        reduce(Ek, 1, None, out)
+                        out += nk
+                        acc = out
             else:
-                total = np.broadcast_to(acc, (hi - lo, len(prev.q)))
-            a = np.argmin(total, axis=1)
-            rows = aranges.get(len(a))
-            if rows is None:
-                rows = aranges[len(a)] = np.arange(len(a))
-            arg[lo:hi] = a
-            best[lo:hi] = total[rows, a]
-        acc = best if node_total is None else best + node_total[nb[i]:nb[i + 1]]
-        back.append(arg)
-        prev = s
-        if hard and not np.isfinite(acc).any():
-            return back, acc, i
-    return back, acc, None
+                for k in range(n):
+                    Ek = E[k]
+                    if edge_extra is not None:
+                        i = lo + k
+                        if r0 == 0:
+                            extras[k] = _extra_terms(edge_extra, i, rungs[i - 1] if i else start, rungs[i])
+                        if extras[k] is not None:
+                            kb, kap = sizes[i], (len(start.q) if i == 0 else sizes[i - 1])
+                            top = min(r1, kb) - r0
+                            for m in extras[k].values():
+                                Ek[:top, :kap] += m[r0:r0 + top]
+                    Ek += acc
+                    out = accs[k, r0:r1]
+                    np.minimum.reduce(Ek, axis=1, out=out)
+                    if node_total is not None:
+                        out += node_total[k, r0:r1]
+                    if whole:
+                        acc = accs[k]
+                        if edge_extra is not None and not np.isfinite(acc).any():
+                            return back, acc, lo + k          # (no later move asked of edge_extra)
+            arg[:, r0:r1] = E.argmin(axis=2)
+        acc = accs[-1]
+        back.append((lo, arg))
+        if hard:
+            alive = np.isfinite(accs).any(axis=1)
+            if not alive.all():
+                return back, acc, lo + int(np.argmin(alive))
+    return back, acc[:sizes[-1]], None
 
 
-def _motion_only_recursion(ctx, start: Side, cands, block: int) -> tuple[list, np.ndarray]:
-    """The Viterbi recursion for ``motion * sum_j w_j |dq_j|`` alone (see :func:`select`), in
-    blocks of rows like :func:`_recursion`."""
-    from .costs import _cdist
-    w = ctx.profile.motion * np.asarray(ctx.profile.joint_weights)
-    flat = cands.flat
-    qw = flat["q"] * w                        # every rung's scaled joints at once; rungs are views
-    off = flat["offsets"].tolist()
-    prev = start.q * w
-    acc = np.zeros(1)
-    back = []
-    rows: dict[int, np.ndarray] = {}
-    for i in range(len(off) - 1):
-        qb = qw[off[i]:off[i + 1]]
-        parts = _blocks(len(qb), len(prev), block)
-        arg = np.empty(len(qb), dtype=np.int64)
-        best = np.empty(len(qb))
-        for lo, hi in parts:
-            total = _cdist(qb[lo:hi], prev, "cityblock")
-            total += acc
-            a = total.argmin(axis=1)
-            r = rows.get(len(a))
-            if r is None:
-                r = rows[len(a)] = np.arange(len(a))
-            arg[lo:hi] = a
-            best[lo:hi] = total[r, a]
-        acc = best
-        back.append(arg)
-        prev = qb
-    return back, acc
+def _rows_of(kb: int, ka: int, n: int, budget: int) -> list[tuple[int, int]]:
+    """Row ranges of a batch's moves computed at once: whole rows, at most ``budget`` entries (at
+    least one row); a batch of several moves is within the budget whole."""
+    if n > 1:
+        return [(0, kb)]
+    step = max(1, budget // max(ka, 1))
+    return [(lo, min(kb, lo + step)) for lo in range(0, kb, step)]
+
+
+def _edge_sum(ctx, edges, a: Side, b: Side, moves, n: int, nb: int, ka: int) -> np.ndarray:
+    """The batch's edge terms summed, (n, nb, ka), in the order of :data:`EDGE_TERMS` (as
+    ``sum(...)`` of the terms would: the same floating-point sums as one move at a time)."""
+    if not edges:
+        return np.zeros((n, nb, ka))
+    out = None
+    for _, f in edges:
+        m = f(ctx, a, b, moves)
+        if out is None:
+            out = m if m.dtype == np.float64 and m.flags.writeable and m.base is None else np.array(m, dtype=float)
+        else:
+            out += m
+    return out
 
 
 _FIELDS = ("q", "branch", "sin_theta5", "shoulder_m", "elbow", "limit_margin")
 
 
-def _path_side(start: Side, cands, idx) -> Side:
-    """The chosen path, start included, as one side of len(idx) + 1 rows (one gather per field)."""
-    flat = cands.flat
-    rows = flat["offsets"][:-1] + idx
-    return Side(*(np.concatenate([getattr(start, f), flat[f][rows]]) for f in _FIELDS))
+def _sides(s: Side) -> tuple:
+    return tuple(getattr(s, f) for f in _FIELDS)
 
 
-def _breakdown(ctx, nodes, edges, node_terms, nb, start, cands, idx, edge_extra) -> dict:
+def _walk_back(back, last: int, W: int) -> np.ndarray:
+    """The chosen candidate of every rung from the back-pointers of :func:`_recursion`, from the
+    last rung's ``last`` back to the first (each batch's pointers read through a memoryview:
+    plain integers, no numpy scalar per rung)."""
+    idx = [0] * W
+    k = last
+    for lo, arg in reversed(back):
+        n, kp = arg.shape
+        mv = memoryview(arg.reshape(-1))       # format B or H: indexing gives a plain int
+        for r in range(n - 1, -1, -1):
+            idx[lo + r] = k
+            k = mv[r * kp + k]
+    return np.array(idx, dtype=np.int64)
+
+
+def _path_side(start: Side, rungs, idx, fields) -> Side:
+    """The chosen path, start included, as one side of len(idx) + 1 rows (the ``fields`` only;
+    the others None)."""
+    il = idx.tolist()
+
+    def gather(f):
+        return np.concatenate([getattr(start, f), np.array([getattr(r, f)[k] for r, k in zip(rungs, il)])])
+    return Side(*(gather(f) if f in fields else None for f in _FIELDS))
+
+
+def _breakdown(ctx, nodes, edges, path: Side, cands, idx, edge_extra) -> dict:
     """Each term's total along the chosen path: the edge terms evaluated pairwise on the path's
-    consecutive configurations, the node terms read at the chosen candidates."""
-    path = _path_side(start, cands, idx)
+    consecutive configurations, the node terms at the chosen candidates (each term elementwise:
+    the same numbers as in the recursion)."""
     n = len(idx)
-    a = Side(*(getattr(path, f)[:n] for f in _FIELDS))
-    b = Side(*(getattr(path, f)[1:] for f in _FIELDS))
+    a = Side(*(None if x is None else x[:n] for x in _sides(path)))
+    b = Side(*(None if x is None else x[1:] for x in _sides(path)))
     moves = np.arange(n)
     out = {}
-    for name, _ in nodes:
-        out[name] = float(node_terms[name][nb[:-1] + idx].sum())
+    for name, f in nodes:
+        out[name] = float(f(ctx, b).sum())
     for name, f in edges:
         out[name] = float(f(ctx, a, b, moves, pair=True).sum())
     if edge_extra is not None:
         for i in range(n):
-            prev = Side(*(getattr(a, f)[i:i + 1] for f in _FIELDS))
+            prev = Side(*(x[i:i + 1] for x in _sides(a)))      # every field: edge_extra reads any
             for name, m in (_extra_terms(edge_extra, i, prev, cands.rungs[i]) or {}).items():
                 out[name] = out.get(name, 0.0) + float(m[idx[i], 0])
     return out
@@ -342,23 +415,19 @@ def _pick(s: Side, k: int) -> Side:
                 shoulder_m=s.shoulder_m[k:k + 1], elbow=s.elbow[k:k + 1], limit_margin=s.limit_margin[k:k + 1])
 
 
-def _summarise(ctx, start, cands, idx, total, breakdown) -> Selection:
-    flat = cands.flat
-    rows = flat["offsets"][:-1] + idx
-    q = flat["q"][rows].reshape(-1, 6)
-    branch = flat["branch"][rows].tolist()
-    sin5 = flat["sin_theta5"][rows].tolist()
-    path = np.vstack([start.q, q])
+def _summarise(ctx, side: Side, idx, total, breakdown) -> Selection:
+    q = side.q[1:]
+    branch = side.branch[1:].tolist()
+    sin5 = side.sin_theta5[1:].tolist()
+    path = side.q
     dq = np.diff(path, axis=0)
     motion = np.degrees(np.abs(dq).sum(axis=0))
     labels = [BRANCH_LABELS[k] for k in branch]
-    start_label = BRANCH_LABELS[int(start.branch[0])]
-    changes = []
-    i: int | np.integer    # a waypoint index: from enumerate, then from np.flatnonzero
-    for i, lab in enumerate(labels):
-        before = labels[i - 1] if i else start_label
-        if lab != before:
-            changes.append((i, before.short, lab.short))
+    # the labels are distinct (one per branch): a label changes where the branch does
+    shorts = [lab.short for lab in BRANCH_LABELS]
+    br = side.branch.tolist()
+    changes = [(i, shorts[br[i]], shorts[br[i + 1]]) for i in np.flatnonzero(side.branch[1:] != side.branch[:-1]).tolist()]
+    i: int | np.integer    # a waypoint index: from np.flatnonzero
     # theta5 along each MOVJ (linear in joint space): min |sin| and crossings of 0 / 180 deg
     # (the start itself is not counted: a home pose with theta5 = 0 is common and harmless at rest)
     t5 = theta5_dh(ctx, path)
@@ -387,8 +456,7 @@ def path_cost(robot, cands: Candidates, profile: Profile, q_start, fj, idx) -> f
     total = 0.0
     for i, (r, k) in enumerate(zip(cands.rungs, idx)):
         c = _pick(r, int(k))
-        total += sum(float(m[0, 0]) for m in _edge_terms(ctx, edges, prev, c, i).values())
-        one = Candidates(rungs=[c])  # type: ignore[list-item]  # a Side as a rung: _node_costs reads only Side's fields
-        total += sum(float(v[0]) for v in _node_costs(ctx, nodes, one)[0].values())
+        total += sum(float(f(ctx, prev, c, i)[0, 0]) for _, f in edges)
+        total += sum(float(f(ctx, c)[0]) for _, f in nodes)
         prev = c
     return total
