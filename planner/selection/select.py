@@ -195,12 +195,12 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
 # ----------------------------------------------------------------------------- the recursion
 #: Most (to, from) entries of the moves computed together in one batch of consecutive rungs
 #: (B moves of Kb x Ka entries each, B * Kb * Ka at most this, and at most ``block``): the edge
-#: terms of the batch are evaluated at once, (B, Kb, Ka) arrays of a few hundred kB that stay in
-#: the cache; only the min-plus step ``min_a (A(a) + E(a, b))`` runs rung by rung (two numpy
-#: calls per rung, three with node terms), and the argmin of the whole batch is one call after
-#: it. Measured (experiments/bench_select.py): 2**14 to 2**16 are alike; smaller batches pay the
-#: per-batch overhead, larger ones leave the cache.
-BATCH_ENTRIES = 1 << 15
+#: terms of the batch are evaluated at once, (B, Kb, Ka) arrays of 0.5 MB that stay in the
+#: cache; only the min-plus step ``min_a (A(a) + E(a, b))`` runs rung by rung (two numpy calls
+#: per rung, three with node terms), and the argmin of the whole batch is one call after it.
+#: Measured (uniform profile, 50k x 16 and 5k x 64, same run): 2**16 and 2**17 alike, 2**15
+#: 1.05-1.2x the time, 2**13 1.5-1.6x (the per-batch overhead).
+BATCH_ENTRIES = 1 << 16
 
 
 def _batches(sizes: list[int], budget: int):
@@ -263,9 +263,9 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
         node_total = None
         if nodes:
             node_total = sum(f(ctx, b) for _, f in nodes)
-        ka = len(acc)
-        if ka != kp:                        # the previous batch's last rung, padded
-            acc = np.concatenate([acc, np.full(kp - ka, inf)])
+        ka = 1 if lo == 0 else sizes[lo - 1]
+        if len(acc) != kp:                  # the previous batch's last rung, padded to this batch's
+            acc = np.concatenate([acc[:ka], np.full(kp - ka, inf)])
         padded = [k for k in range(n) if sizes[lo + k] != kp]
         if padded and node_total is None:
             node_total = np.zeros((n, kp))
@@ -301,9 +301,9 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
                         i = lo + k
                         if r0 == 0:
                             extras[k] = _extra_terms(edge_extra, i, rungs[i - 1] if i else start, rungs[i])
-                        if extras[k] is not None:
-                            kb, kap = sizes[i], (len(start.q) if i == 0 else sizes[i - 1])
-                            top = min(r1, kb) - r0
+                        kb, kap = sizes[i], (len(start.q) if i == 0 else sizes[i - 1])
+                        top = min(r1, kb) - r0              # rows of this block that are candidates
+                        if extras[k] is not None and top > 0:
                             for m in extras[k].values():
                                 Ek[:top, :kap] += m[r0:r0 + top]
                     Ek += acc
