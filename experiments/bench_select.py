@@ -17,8 +17,9 @@ Baselines:
   Its optimum is checked against ``select`` on the full ladder.
 
 ``select`` time is the best of 3 calls (the whole call, including the walk back and the
-summary); peak memory is the tracemalloc peak of one more call; ``bp MB`` is the theoretical
-back-pointer memory W*K*4 bytes. Absolute times drift here by up to 2x; the ratios against the
+summary), ``first s`` the first call on a fresh ladder (the first row's is the first call in the
+process: nothing warmed up); peak memory is the tracemalloc peak of one more call; ``bp MB`` is
+the back-pointer memory, W*K bytes (uint8; uint16 above 256 candidates). Absolute times drift here by up to 2x; the ratios against the
 same-run baselines are the figures to compare.
 
 Large rung pair (issue 14): one move between two rungs of ``--pair-k`` candidates (default
@@ -28,7 +29,13 @@ Large rung pair (issue 14): one move between two rungs of ``--pair-k`` candidate
 at once (``block`` above any move: the computation before issue 14), as ratios; the two must
 choose the same indices with the same cost.
 
-Run: ``python experiments/bench_select.py [--quick] [--pair-k K]``. ``--quick`` uses small sizes (the test
+Optional ``--descartes PATH``: a local descartes_light ladder benchmark executable (none ships
+with this repository, and none exists on the machine this was written on: the option is untested
+against a real one), run as ``PATH LADDER W K`` on each row's ladder with the uniform profile and
+timed in the same run (best of 3, wall time of the whole process); the file format and the
+``cost=`` line it must print are in :func:`descartes_time`. Without it those columns show ``-``.
+
+Run: ``python experiments/bench_select.py [--quick] [--pair-k K] [--descartes PATH]``. ``--quick`` uses small sizes (the test
 suite runs it).
 """
 
@@ -52,7 +59,7 @@ from planner.selection.costs import EDGE_TERMS, NODE_TERMS, Side
 from planner.selection.select import EDGE_BLOCK, make_context, select, start_side
 from planner.selection.weights import get_profile
 
-FULL_ROWS = [(1_000, 50), (10_000, 50), (10_000, 64), (100_000, 50)]
+FULL_ROWS = [(1_000, 50), (10_000, 64), (100_000, 16)]   # the issue-17 rows: 10k x 64 and 100k x 16
 QUICK_ROWS = [(200, 16), (300, 50)]
 PROFILES = ["uniform", "singularity-averse"]
 TARGET = (10_000, 64, 0.2)          # waypoints, candidates, seconds (the issue's target)
@@ -257,6 +264,39 @@ def rung_pair(robot, K: int, q_start, rng) -> bool:
     return good
 
 
+# ----------------------------------------------------------------------------- descartes_light (optional)
+def descartes_time(path: str, cands: Candidates, q_start, p, reps: int) -> tuple[float, float | None]:
+    """Best-of-``reps`` wall time of ``PATH LADDER W K`` on the same ladder, and the cost it prints.
+
+    The ladder file is little-endian float64: the 6 joint weights (``motion * joint_weights``),
+    the start joints (6), then the W x K x 6 candidate joints, rung by rung (rad). The program
+    solves the weighted-L1 ladder (the uniform profile: motion only) and prints a line
+    ``cost=<float>``; its wall time includes its start and reading the file.
+    """
+    import subprocess
+    import tempfile
+    W, K = len(cands.rungs), len(cands.rungs[0].q)
+    w = p.motion * np.asarray(p.joint_weights, dtype="<f8")
+    with tempfile.NamedTemporaryFile(suffix=".ladder", delete=False) as fh:
+        fh.write(w.tobytes())
+        fh.write(np.asarray(q_start, dtype="<f8").tobytes())
+        for r in cands.rungs:
+            fh.write(np.ascontiguousarray(r.q, dtype="<f8").tobytes())
+        name = fh.name
+    best, cost = math.inf, None
+    try:
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            out = subprocess.run([path, name, str(W), str(K)], capture_output=True, text=True, check=True).stdout
+            best = min(best, time.perf_counter() - t0)
+            for line in out.splitlines():
+                if line.startswith("cost="):
+                    cost = float(line.split("=", 1)[1])
+    finally:
+        os.unlink(name)
+    return best, cost
+
+
 # ----------------------------------------------------------------------------- main
 def rel_err(a: float, b: float) -> float:
     return abs(a - b) / max(abs(a), abs(b), 1e-300)
@@ -274,6 +314,9 @@ def main(argv=None) -> int:
                     help="rungs the plain-Python baseline runs (default 200; 20 with --quick)")
     ap.add_argument("--max-graph-edges", type=float, default=50e6,
                     help="largest graph (edges) the dijkstra baseline builds (default 5e7, ~0.6 GB)")
+    ap.add_argument("--descartes", metavar="PATH", default=None,
+                    help="a local descartes_light ladder benchmark executable, timed on the same ladders "
+                         "(uniform profile; see the module docstring for its interface); skipped when not given")
     ap.add_argument("--pair-k", type=int, default=None,
                     help=f"candidates per rung of the large rung pair (default {MAX_CANDIDATES}; 1500 with --quick)")
     args = ap.parse_args(argv)
@@ -310,6 +353,7 @@ def main(argv=None) -> int:
             ctx = make_context(robot, p, fj)
             start = start_side(robot, q_start)
             call = functools.partial(select, robot, cands, p, q_start, fj)
+            t_first, _ = best_of(call, 1)    # the first call on this ladder (on the first row: in the process)
             t_sel, sel = best_of(call, reps)
             assert sel.status == "ok", sel.status
             mem = peak_mb(call)
@@ -340,24 +384,36 @@ def main(argv=None) -> int:
             else:
                 skipped.append(f"dijkstra {W} x {K} {pname}: {E:.3g} edges > --max-graph-edges "
                                f"{args.max_graph_edges:.3g} (CSR ~{E * 12 / 1e9:.1f} GB); not run")
-            results.append((W, K, pname, t_sel, t_sel / W * 1e6, t_sel / E * 1e9, mem, W * K * 4 / 1e6,
-                            t_py, t_build, t_dij))
+            t_desc = math.nan
+            if args.descartes and pname == "uniform":
+                t_desc, c_desc = descartes_time(args.descartes, cands, q_start, p, reps)
+                if c_desc is not None:
+                    checks.append((W, K, pname, "descartes", c_desc, sel.cost, rel_err(c_desc, sel.cost)))
+            elif not args.descartes and pname == "uniform":
+                skipped.append(f"descartes {W} x {K}: no --descartes PATH given; not run")
+            results.append((W, K, pname, t_sel, t_sel / W * 1e6, t_sel / E * 1e9, mem, W * K * (1 if K <= 256 else 2) / 1e6,
+                            t_py, t_build, t_dij, t_first, t_desc))
 
     print()
     hdr = (f"{'waypoints':>9} {'K':>3} {'profile':<18} {'select s':>9} {'us/rung':>8} {'ns/edge':>8} {'peak MB':>8}"
            f" {'bp MB':>6} {'py s':>8} {'py/select':>10} {'build s':>8} {'dijkstra s':>10} {'dij/select':>10}"
-           f" {'(b+d)/select':>12}")
+           f" {'(b+d)/select':>12} {'first s':>8} {'first/later':>11} {'descartes s':>11} {'desc/select':>11}")
     print(hdr)
     print("-" * len(hdr))
-    for W, K, pname, t_sel, us, ns, mem, bp, t_py, t_build, t_dij in results:
+    for W, K, pname, t_sel, us, ns, mem, bp, t_py, t_build, t_dij, t_first, t_desc in results:
         dij = "-" if math.isnan(t_dij) else fmt_s(t_dij)
         bld = "-" if math.isnan(t_build) else fmt_s(t_build)
         rdij = "-" if math.isnan(t_dij) else f"{t_dij / t_sel:.2f}x"
         rbd = "-" if math.isnan(t_dij) else f"{(t_build + t_dij) / t_sel:.2f}x"
         print(f"{W:>9} {K:>3} {pname:<18} {t_sel:>9.3g} {us:>8.1f} {ns:>8.1f} {mem:>8.1f} {bp:>6.1f}"
-              f" {'~' + fmt_s(t_py):>8} {'~' + f'{t_py / t_sel:.0f}x':>10} {bld:>8} {dij:>10} {rdij:>10} {rbd:>12}")
+              f" {'~' + fmt_s(t_py):>8} {'~' + f'{t_py / t_sel:.0f}x':>10} {bld:>8} {dij:>10} {rdij:>10} {rbd:>12}"
+              f" {t_first:>8.3g} {t_first / t_sel:>10.2f}x"
+              + (f" {'-':>11} {'-':>11}" if math.isnan(t_desc) else f" {t_desc:>11.3g} {t_desc / t_sel:>10.2f}x"))
     print("(~ = extrapolated from the plain-Python run on the prefix; dij/select = dijkstra solve only, "
-          "(b+d)/select = building the CSR edge weights plus the solve)")
+          "(b+d)/select = building the CSR edge weights plus the solve; first s = the first select call on the "
+          "ladder, the first row's being the first in the process, first/later = against the best of the later "
+          f"calls; bp MB = the back-pointers, uint8 (uint16 above 256 candidates); descartes = --descartes PATH, "
+          f"best of {reps} runs, wall time of the whole process)")
     for s in skipped:
         print("skipped: " + s)
 

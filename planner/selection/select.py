@@ -274,7 +274,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
         moves = np.arange(lo, hi)
         accs = np.empty((n, kp))
         arg = np.empty((n, kp), dtype=np.uint8 if kp <= 256 else np.uint16)
-        rows = _rows_of(kp, kp, n, budget)
+        rows = _rows_of(kp, kp, n, block)     # a move alone above the budget: rows of ``block`` entries
         whole = len(rows) == 1
         extras: list = [None] * n
         for r0, r1 in rows:
@@ -325,12 +325,12 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
     return back, acc[:sizes[-1]], None
 
 
-def _rows_of(kb: int, ka: int, n: int, budget: int) -> list[tuple[int, int]]:
-    """Row ranges of a batch's moves computed at once: whole rows, at most ``budget`` entries (at
+def _rows_of(kb: int, ka: int, n: int, block: int) -> list[tuple[int, int]]:
+    """Row ranges of a batch's moves computed at once: whole rows, at most ``block`` entries (at
     least one row); a batch of several moves is within the budget whole."""
     if n > 1:
         return [(0, kb)]
-    step = max(1, budget // max(ka, 1))
+    step = max(1, block // max(ka, 1))
     return [(lo, min(kb, lo + step)) for lo in range(0, kb, step)]
 
 
