@@ -99,6 +99,8 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str) -> np.ndarray:
     each entry is the one rounding of ``xb_j - xa_j``, bit for bit the broadcast subtraction,
     written about twice as fast as numpy's broadcasting loop over short rows (measured)."""
     reduce = {"cityblock": np.add, "chebyshev": np.maximum}[metric]
+    if xb.ndim == 3 and xa.ndim == 3 and xa.shape[-2] < SHORT_ROWS:
+        return _pairwise_batch_inner(xb, xa, reduce)
     (kb, n), ka = xb.shape[-2:], xa.shape[-2]
     lhs = np.empty(xb.shape[:-2] + (n, kb, 2))        # leading dimensions broadcast in the products
     lhs[..., 0] = np.moveaxis(xb, -1, -2)
@@ -114,6 +116,28 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str) -> np.ndarray:
         np.abs(tmp, out=tmp)
         reduce(out, tmp, out=out)
     return out
+
+
+#: Below this many candidates in the earlier rung, a batch of moves is computed with the batch
+#: innermost, (Kb, Ka, B): numpy's loops then run over B contiguous entries instead of rows of
+#: Ka, and one matrix product per move (the other layout) would cost more in calls than in work.
+#: Measured (20k x 16, blocks of 128 moves, same run): 0.37x the time of the matrix products.
+SHORT_ROWS = 32
+
+
+def _pairwise_batch_inner(xb: np.ndarray, xa: np.ndarray, reduce) -> np.ndarray:
+    """:func:`pairwise` of (B, Kb, n) and (B or 1, Ka, n) with the batch innermost: the same
+    subtractions and the same order of the sum, then one transposing copy to (B, Kb, Ka)."""
+    tb = np.ascontiguousarray(xb.transpose(2, 1, 0))       # (n, Kb, B)
+    ta = np.ascontiguousarray(xa.transpose(2, 1, 0))       # (n, Ka, B or 1)
+    out = np.subtract(tb[0][:, None, :], ta[0][None, :, :])
+    np.abs(out, out=out)
+    tmp = np.empty_like(out)
+    for j in range(1, tb.shape[0]):
+        np.subtract(tb[j][:, None, :], ta[j][None, :, :], out=tmp)
+        np.abs(tmp, out=tmp)
+        reduce(out, tmp, out=out)
+    return np.ascontiguousarray(out.transpose(2, 0, 1))
 
 
 def joint_motion(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:

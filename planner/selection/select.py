@@ -36,7 +36,7 @@ import kinematics
 from kinematics.labels import BRANCH_LABELS
 
 from .candidates import Candidates
-from .costs import EDGE_TERMS, NODE_TERMS, READS, Context, Side, crosses_pi_multiple, theta5_dh
+from .costs import EDGE_TERMS, NODE_TERMS, READS, SHORT_ROWS, Context, Side, crosses_pi_multiple, theta5_dh
 from .weights import Profile
 
 #: Moves whose end points are within this many degrees of theta5 = 0/180 are near-singular.
@@ -198,8 +198,10 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
 #: terms of the batch are evaluated at once, (B, Kb, Ka) arrays of 0.5 MB that stay in the
 #: cache; only the min-plus step ``min_a (A(a) + E(a, b))`` runs rung by rung (two numpy calls
 #: per rung, three with node terms), and the argmin of the whole batch is one call after it.
-#: Measured (uniform profile, 50k x 16 and 5k x 64, same run): 2**16 and 2**17 alike, 2**15
-#: 1.05-1.2x the time, 2**13 1.5-1.6x (the per-batch overhead).
+#: Measured (uniform profile, same run, 2**13 / 2**14 / 2**15 / 2**16 entries): 5k x 64 1.28 /
+#: 1.15 / 1.0 / 0.81, 50k x 16 1.48 / 1.28 / 1.0 / 1.16 (the per-batch overhead below, the
+#: cache above): rungs of fewer than :data:`~planner.selection.costs.SHORT_ROWS` candidates
+#: take half of it.
 BATCH_ENTRIES = 1 << 16
 
 
@@ -210,12 +212,13 @@ def _batches(sizes: list[int], budget: int):
     n = len(sizes)
     lo = 0
     prev = 1                              # the start: a rung of one
+    short = max(1, budget // 2)           # short rows (costs.pairwise's other layout): half the entries
     while lo < n:
         kp = max(prev, sizes[lo])
         hi = lo + 1
         while hi < n:
             k2 = max(kp, sizes[hi])
-            if (hi + 1 - lo) * k2 * k2 > budget:
+            if (hi + 1 - lo) * k2 * k2 > (budget if k2 >= SHORT_ROWS else short):
                 break
             kp, hi = k2, hi + 1
         yield lo, hi, kp
