@@ -8,7 +8,16 @@ issue 15 targets are parallel3 within 2x of the spherical class's rate, and ``ge
 least as fast per pose as ik-geo. The general class is timed on fewer poses (it is ~400x slower
 per pose than the closed forms) and ik-geo's search on fewer still.
 
-Run: ``python experiments/bench_kinematics.py [--quick] [--robot NAME]``. Prints a table; each
+Issue 17 rows (``speed`` lines): the single-pose ``kinematics.ik`` call; the computation of a
+``/v1/ik`` answer (``kinematics.ik(T, check=True)`` + ``kinematics.variants``, what
+``planner.views.ik_view`` calls, and the whole ``ik_view`` beside it); the batched rate on one
+thread and with ``workers=2`` (their ratio); each against a plain numpy call timed in the same
+run (``np.add`` of two 6-vectors) and pinocchio's FK per call. ``--opw PATH`` times a local
+opw_kinematics benchmark binary in the same run (``PATH N`` must solve N random poses with all
+solutions and print the elapsed seconds as the last number of its output); without it that row
+says skipped.
+
+Run: ``python experiments/bench_kinematics.py [--quick] [--robot NAME] [--opw PATH]``. Prints a table; each
 figure is the best of several repetitions (absolute times drift here by up to 2x, ratios
 against the same-run baseline do not). ``--quick`` uses small sizes (the test suite runs it).
 """
@@ -42,6 +51,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="small sizes, for the test suite")
     ap.add_argument("--robot", default="lai6r")
+    ap.add_argument("--opw", metavar="PATH", help="an opw_kinematics benchmark binary: `PATH N` solves N poses "
+                    "and prints the elapsed seconds last (timed in the same run; skipped without it)")
     args = ap.parse_args(argv)
     robot = robots.load(args.robot)
     rng = np.random.default_rng(0)
@@ -94,8 +105,61 @@ def main(argv=None) -> int:
     print(f"\nsingle-pose ik() call: {t_single * 1e6:.2f} us  ({t_single / t_pin:.1f}x one pinocchio FK call)")
     print(f"single-pose fk() call: {t_single_fk * 1e6:.2f} us  ({t_single_fk / t_pin:.1f}x one pinocchio FK call)")
     print("IK counts all 8 branches per pose; 'IK+check' re-runs FK on each of the 8 solutions.")
+    speed_rows(robot, rng, t_pin, rows, reps, args)
     class_rows(robot, rng, 2_000 if args.quick else 100_000, reps, 200 if args.quick else 2_000)
     return 0
+
+
+def speed_rows(robot, rng, t_pin, rows, reps, args):
+    """Issue 17's rows, each as a ratio to a plain numpy call (and to pinocchio's FK call) timed
+    in this run: single-pose ik, the /v1/ik computation, batched one thread vs workers=2, opw."""
+    from planner.views import ik_view
+    a6 = np.zeros(6)
+    n_np = 20_000
+
+    def np_loop():
+        for _ in range(n_np):
+            np.add(a6, a6)
+    t_np = best_time(np_loop, reps) / n_np
+    Ts = kinematics.fk(robot, rng.uniform(robot.lower, robot.upper, (20, 6)))   # several poses: variant counts differ
+    m = 5 if args.quick else 100
+
+    def per_pose(fn, m=m):
+        def loop():
+            for _ in range(m):
+                for T in Ts:
+                    fn(T)
+        return best_time(loop, reps) / (m * len(Ts))
+
+    def v1_ik(T):
+        sol = kinematics.ik(robot, T, check=True)
+        kinematics.variants(robot, sol)
+    t_ik1 = per_pose(lambda T: kinematics.ik(robot, T))
+    t_v1 = per_pose(v1_ik, max(1, m // 10))
+    t_view = per_pose(lambda T: ik_view(robot, T), max(1, m // 20))
+    nvar = np.mean([len(kinematics.variants(robot, kinematics.ik(robot, T, check=True))) for T in Ts])
+    print(f"\nspeed (issue 17), best of {reps}; baseline np.add(6-vector) {t_np * 1e6:.3f} us, pinocchio FK call "
+          f"{t_pin * 1e6:.3f} us (same run):")
+    print(f"{'row':>44} {'us':>10} {'x np.add':>9} {'x pin FK':>9}")
+    for what, t in (("single-pose ik(T)", t_ik1), ("/v1/ik computation: ik(T, check) + variants", t_v1),
+                    ("planner.views.ik_view (the whole answer)", t_view)):
+        print(f"{what:>44} {t * 1e6:>10.2f} {t / t_np:>9.1f} {t / t_pin:>9.1f}")
+    print(f"({len(Ts)} random poses, {nvar:.1f} in-limit variants per pose on average)")
+    n, _, ik_r, ik2_r, _, _ = rows[-1]
+    print(f"batched IK, {n} poses: one thread {ik_r:.3g} poses/s, workers=2 {ik2_r:.3g} poses/s, "
+          f"ratio {ik2_r / ik_r:.2f} (other load on the machine lowers it)")
+    if not args.opw:
+        print("opw_kinematics: skipped (no --opw PATH)")
+        return
+    import re
+    import subprocess
+    t0 = time.perf_counter()
+    res = subprocess.run([args.opw, str(n)], capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t0
+    nums = re.findall(r"[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?", res.stdout)
+    t_opw = float(nums[-1]) if nums else wall
+    print(f"opw_kinematics ({args.opw}, {n} poses): {n / t_opw:.3g} poses/s by its own clock (process wall "
+          f"{wall:.3f} s); ours one thread / opw: {ik_r / (n / t_opw):.2f}")
 
 
 #: UR5e, Universal Robots' D-H table ("DH Parameters for calculations of kinematics and dynamics",

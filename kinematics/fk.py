@@ -168,6 +168,80 @@ def scalar_constants(chain: Chain) -> tuple:
             np.diag(M).tolist(), couple, chain.T_flange_tcp.tolist())
 
 
+def fk_check_single(chain: Chain, q, valid, T) -> list[bool]:
+    """Scalar twin of :func:`fk_check` for the branches of one pose, in plain floats.
+
+    ``q`` is the flat list of the ``K x 6`` controller joints (rad), ``valid`` the K flags of
+    the branches to check (the others get True: nothing to check), ``T`` the target
+    ``T_base_tcp`` as a 4x4 nested list. The same recursion as :func:`fk_single`; branches that
+    share their first three D-H angles (the two wrists of one arm) share the frame after J3.
+    Returns, per branch, ``|dp|^2 <= CHECK_POS_TOL_M^2`` and every rotation entry within
+    ``CHECK_ROT_TOL_RAD``, the tests of :func:`fk_check`.
+    """
+    (T0, b, off, a, ca_l, sa_l, sign, couple, Tt) = scalar_constants(chain)
+    cos, sin = math.cos, math.sin
+    (t00, t01, t02, t03), (t10, t11, t12, t13), (t20, t21, t22, t23) = Tt[0], Tt[1], Tt[2]
+    (g00, g01, g02, g03), (g10, g11, g12, g13), (g20, g21, g22, g23) = T[0], T[1], T[2]
+    rot_tol, pos_tol2 = CHECK_ROT_TOL_RAD, CHECK_POS_TOL_M * CHECK_POS_TOL_M
+    arms: dict = {}
+    out = [True] * len(valid)
+    for k, v in enumerate(valid):
+        if not v:
+            continue
+        qk = q[6 * k:6 * k + 6]
+        th = [off[j] + sign[j] * qk[j] for j in range(6)]
+        for (j, i, f) in couple:
+            th[j] += f * qk[i]
+        key = (th[0], th[1], th[2])
+        frame = arms.get(key)
+        if frame is None:
+            frame = _frames_single(T0, b, a, ca_l, sa_l, th, 0, 3, cos, sin)
+            arms[key] = frame
+        x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = _frames_single(frame, b, a, ca_l, sa_l, th, 3, 6, cos, sin)
+        # frame @ T_flange_tcp, compared entry by entry
+        d = (x0 * t00 + y0 * t10 + z0 * t20 - g00, x1 * t00 + y1 * t10 + z1 * t20 - g10,
+             x2 * t00 + y2 * t10 + z2 * t20 - g20, x0 * t01 + y0 * t11 + z0 * t21 - g01,
+             x1 * t01 + y1 * t11 + z1 * t21 - g11, x2 * t01 + y2 * t11 + z2 * t21 - g21,
+             x0 * t02 + y0 * t12 + z0 * t22 - g02, x1 * t02 + y1 * t12 + z1 * t22 - g12,
+             x2 * t02 + y2 * t12 + z2 * t22 - g22)
+        e0 = x0 * t03 + y0 * t13 + z0 * t23 + p0 - g03
+        e1 = x1 * t03 + y1 * t13 + z1 * t23 + p1 - g13
+        e2 = x2 * t03 + y2 * t13 + z2 * t23 + p2 - g23
+        bad = e0 * e0 + e1 * e1 + e2 * e2 > pos_tol2
+        for di in d:
+            if abs(di) > rot_tol:
+                bad = True
+        out[k] = not bad
+    return out
+
+
+def _frames_single(F, b, a, ca_l, sa_l, th, j0, j1, cos, sin):
+    """The frame ``F`` after D-H rows ``j0..j1-1`` (:func:`fk_single`'s recursion): ``F`` is
+    the 12 floats ``x, y, z, p`` or the 4x4 nested list of a transform; returns the 12 floats."""
+    if len(F) == 12:
+        x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = F
+    else:
+        (x0, y0, z0, p0), (x1, y1, z1, p1), (x2, y2, z2, p2) = F[0][:4], F[1][:4], F[2][:4]
+    for i in range(j0, j1):
+        c, s = cos(th[i]), sin(th[i])
+        ca, sa, bi, ai = ca_l[i], sa_l[i], b[i], a[i]
+        if bi:
+            p0, p1, p2 = p0 + bi * z0, p1 + bi * z1, p2 + bi * z2
+        xn0, xn1, xn2 = c * x0 + s * y0, c * x1 + s * y1, c * x2 + s * y2
+        r0, r1, r2 = c * y0 - s * x0, c * y1 - s * x1, c * y2 - s * x2
+        if not ca:   # a twist of +-90 deg (the snapped cos is exactly 0): the same values, fewer terms
+            y0, y1, y2, z0, z1, z2 = sa * z0, sa * z1, sa * z2, -sa * r0, -sa * r1, -sa * r2
+        elif not sa:
+            y0, y1, y2, z0, z1, z2 = ca * r0, ca * r1, ca * r2, ca * z0, ca * z1, ca * z2
+        else:
+            y0, y1, y2 = ca * r0 + sa * z0, ca * r1 + sa * z1, ca * r2 + sa * z2
+            z0, z1, z2 = ca * z0 - sa * r0, ca * z1 - sa * r1, ca * z2 - sa * r2
+        x0, x1, x2 = xn0, xn1, xn2
+        if ai:
+            p0, p1, p2 = p0 + ai * x0, p1 + ai * x1, p2 + ai * x2
+    return (x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2)
+
+
 def fk(robot, q) -> np.ndarray:
     """Forward kinematics.
 

@@ -20,6 +20,7 @@ import numpy as np
 from .chain import Chain
 from .fk import chain_of
 from .fk import fk_check as _fk_check
+from .fk import fk_check_single as _fk_check_single
 from .solution import IKSolution, pose_status, solution_error
 from .errors import ChainError
 from .solvers import REGISTRY, Solver
@@ -67,8 +68,16 @@ def ik(robot, T_base_tcp, *, q_ref=None, check: bool = False, workers: int = 1) 
         if solver is None:
             raise ChainError(no_solver_reason(chain))
         object.__setattr__(chain, "_ik_solver", solver)   # a cache on the frozen chain, like cached_property
-    if not check and isinstance(T_base_tcp, np.ndarray) and T_base_tcp.shape == (4, 4):
-        return solver.solve_one(chain, T_base_tcp, q_ref)
+    if isinstance(T_base_tcp, np.ndarray) and T_base_tcp.shape == (4, 4):
+        if not check:
+            return solver.solve_one(chain, T_base_tcp, q_ref)
+        # with the check, one pose has always had the batched solver's result: a solver whose
+        # scalar path reproduces it exactly (solve_one_batched) gives it without numpy
+        one = getattr(solver, "solve_one_batched", None)
+        if one is not None and (q_ref is None or np.shape(q_ref) == (6,)):
+            sol = one(chain, T_base_tcp, q_ref)
+            _invalidate_misses_single(chain, sol, T_base_tcp)
+            return sol
     sol = solver.solve(chain, T_base_tcp, q_ref, workers=workers)
     if check:
         _invalidate_misses(chain, sol, np.asarray(T_base_tcp, dtype=np.float64))
@@ -116,6 +125,22 @@ def no_solver_reason(robot) -> str | None:
         reasons.append(f"{solver.name}: {why}")
     return (f"robot {chain.name!r}: no IK solver handles this chain yet ({'; '.join(reasons)}); "
             f"forward kinematics, the URDF and the pinocchio model work for it, IK and planning do not")
+
+
+def _invalidate_misses_single(chain: Chain, sol: IKSolution, T: np.ndarray) -> None:
+    """:func:`_invalidate_misses` for one pose (batch shape ()), by the scalar FK
+    (:func:`kinematics.fk.fk_check_single`); ``T`` the validated (4, 4) target."""
+    valid = sol.valid.tolist()
+    ok = _fk_check_single(chain, sol.q.reshape(-1).tolist(), valid, T.tolist())
+    if all(ok):
+        return
+    miss = sol.valid & ~np.array(ok)   # never, unless a solver is wrong (as the batched guard)
+    sol.valid = sol.valid & ~miss
+    sol.within_limits = sol.within_limits & ~miss
+    q = sol.q.copy()
+    q[miss] = np.nan
+    sol.q = q
+    sol.status = np.int64(pose_status(sol.valid, sol.within_limits, sol.inner_deficit_m))
 
 
 def _invalidate_misses(chain: Chain, sol: IKSolution, T: np.ndarray) -> None:

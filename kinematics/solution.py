@@ -118,25 +118,37 @@ class IKSolution:
             a = np.array(a[0]).reshape(a[1])
         return np.broadcast_to(a, self.shape + self._branch_shape).reshape(self.shape + (self.K,))
 
+    def _expanded(self, name: str):
+        """The measure ``name`` expanded (:meth:`_expand`), once per solution: a single-pose
+        answer reads each measure once per solution it lists. Read-only, as the arrays are shared."""
+        cache = self.__dict__.setdefault("_expanded_cache", {})
+        out = cache.get(name)
+        if out is None:
+            out = self._expand(getattr(self, name))
+            if out.flags.writeable:
+                out.flags.writeable = False
+            cache[name] = out
+        return out
+
     @property
     def sin_theta5(self):
-        return self._expand(self._sin5)
+        return self._expanded("_sin5")
 
     @property
     def elbow(self):
-        return self._expand(self._elbow)
+        return self._expanded("_elbow")
 
     @property
     def shoulder_m(self):
-        return self._expand(self._shoulder)
+        return self._expanded("_shoulder")
 
     @property
     def wrist_singular(self):
-        return self._expand(self._wsing)
+        return self._expanded("_wsing")
 
     @property
     def shoulder_singular(self):
-        return self._expand(self._ssing)
+        return self._expanded("_ssing")
 
     def reason(self, index=()) -> str:
         """Human-readable status of one pose (``index`` into the batch shape)."""

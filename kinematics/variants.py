@@ -9,7 +9,10 @@ is kept apart from :func:`kinematics.ik` (fixed 8-branch shape) as opw_kinematic
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass, field
+from functools import lru_cache
+from itertools import product
 
 import numpy as np
 
@@ -107,6 +110,8 @@ def variants(robot, sol: IKSolution, index=()) -> Variants:
     index = tuple(np.atleast_1d(index)) if not isinstance(index, tuple) else index
     if len(index) != len(sol.shape):
         raise ValueError(f"variants: index {index} does not address one pose of a solution with batch shape {sol.shape}")
+    if not sol.shape:
+        return _variants_single(chain, sol)
     q = sol.q[index]
     rows, qs = expand_variants(chain, np.where(np.isnan(q), 0.0, q), sol.within_limits[index])
     # drop repeats: branches that coincide at a singularity give the same joint vector
@@ -118,3 +123,66 @@ def variants(robot, sol: IKSolution, index=()) -> Variants:
     br = rows[keep].astype(np.int64)
     return Variants(q=qs, branch=br, sin_theta5=sol.sin_theta5[index][br], shoulder_m=sol.shoulder_m[index][br],
                     elbow=sol.elbow[index][br], label_index=sol.label_index[index][br])
+
+
+@lru_cache(maxsize=128)
+def _limit_lists(chain) -> tuple[list[float], list[float]]:
+    """``chain.lower - LIMIT_TOL_RAD`` and ``chain.upper + LIMIT_TOL_RAD`` as floats (the bounds
+    of :func:`expand_variants`)."""
+    return (chain.lower - LIMIT_TOL_RAD).tolist(), (chain.upper + LIMIT_TOL_RAD).tolist()
+
+
+def _variants_single(chain, sol: IKSolution) -> Variants:
+    """:func:`variants` of a single-pose solution (batch shape ()) in plain floats: the same
+    arithmetic as :func:`expand_variants` (``q + 2 pi (m_lo + digit)``, digits of the last joint
+    fastest) and the same repeat test, without a numpy call per pair of variants."""
+    lo, hi = _limit_lists(chain)
+    lo0, lo1, lo2, lo3, lo4, lo5 = lo
+    hi0, hi1, hi2, hi3, hi4, hi5 = hi
+    qf = sol.q.reshape(-1).tolist()
+    ok = sol.within_limits.tolist()
+    ceil, floor = math.ceil, math.floor
+    same = SAME_JOINTS_RAD
+    flat: list[float] = []
+    br: list[int] = []
+    kept: dict[int, list[tuple[float, ...]]] = {}   # per branch, its variants kept so far
+    bases: list[tuple[int, list[float]]] = []
+    for k in range(len(ok)):
+        if not ok[k]:
+            continue
+        qk = [0.0 if x != x else x for x in qf[6 * k:6 * k + 6]]
+        # a variant of this branch can repeat one of branch k' only if the two branches' joints
+        # agree modulo 2 pi (variants of one branch differ by 2 pi somewhere): compare with
+        # those branches' variants only (1e-9: far looser than SAME_JOINTS_RAD plus round-off)
+        near: list[tuple[float, ...]] = []
+        for kk, qb in bases:
+            for j in range(6):
+                d = qk[j] - qb[j]
+                if abs(d - TWO_PI * round(d / TWO_PI)) >= 1e-9:
+                    break
+            else:
+                near += kept[kk]
+        bases.append((k, qk))
+        mine: list[tuple[float, ...]] = []
+        kept[k] = mine
+        # per joint: the in-limit values q + 2 pi m, m from ceil((lo - q) / 2 pi) to floor((hi - q) / 2 pi)
+        choices = []
+        for j, l, h in ((0, lo0, hi0), (1, lo1, hi1), (2, lo2, hi2), (3, lo3, hi3), (4, lo4, hi4), (5, lo5, hi5)):
+            x = qk[j]
+            m_lo = ceil((l - x) / TWO_PI)
+            m_hi = floor((h - x) / TWO_PI)
+            choices.append((x + TWO_PI * m_lo,) if m_lo == m_hi else [x + TWO_PI * m for m in range(m_lo, m_hi + 1)])
+        for v in product(*choices):
+            # drop repeats: branches that coincide at a singularity give the same joint vector
+            for w in near:
+                if (abs(v[0] - w[0]) < same and abs(v[1] - w[1]) < same and abs(v[2] - w[2]) < same
+                        and abs(v[3] - w[3]) < same and abs(v[4] - w[4]) < same and abs(v[5] - w[5]) < same):
+                    break
+            else:
+                flat += v
+                br.append(k)
+                mine.append(v)
+    b = np.array(br, dtype=np.int64)
+    q = np.frombuffer(array("d", flat), dtype=np.float64).reshape(-1, 6)
+    return Variants(q=q, branch=b, sin_theta5=sol.sin_theta5[b],
+                    shoulder_m=sol.shoulder_m[b], elbow=sol.elbow[b], label_index=sol.label_index[b])

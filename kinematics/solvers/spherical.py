@@ -63,7 +63,7 @@ from ..solution import IKSolution, pose_status, pose_status_single
 from ..tolerances import ORTHONORMAL_TOL, REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
 from ..transforms import check_pose_single, invert_transform
 from ._chunks import batch_inputs, chunk_inputs, for_chunks, single_refs, solver_constants
-from .spherical_single import ik_single
+from .spherical_single import ik_single, ik_single_batched
 
 _PACK_Q = struct.Struct("48d")
 
@@ -217,13 +217,22 @@ class SphericalWrist:
     def solve_one(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> IKSolution:
         """One pose, a (4, 4) array, through the scalar twin (:mod:`.spherical_single`): the
         result of :meth:`solve` for that pose, without numpy's cost per call on small arrays."""
+        return self._one(ik_single, chain, T_base_tcp, q_ref)
+
+    def solve_one_batched(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> IKSolution:
+        """One pose, a (4, 4) array, with the batched solver's arithmetic in plain floats
+        (:func:`.spherical_single.ik_single_batched`): ``solve(chain, T[None], q_ref)`` for that
+        pose exactly, at the scalar path's speed. ``kinematics.ik(..., check=True)`` of one pose."""
+        return self._one(ik_single_batched, chain, T_base_tcp, q_ref)
+
+    def _one(self, kernel, chain: Chain, T_base_tcp: np.ndarray, q_ref) -> IKSolution:
         C, JM = _constants(chain)
         Tl = T_base_tcp.tolist()
         defect = check_pose_single(Tl, "T_base_tcp", ORTHONORMAL_TOL)
         if defect is not None:
             raise KinematicsError(defect)
         ref1, ref4 = single_refs(chain, JM, q_ref, (0, 3))
-        q, valid, within, sin5, elbow, shoulder, wsing, ssing, excess, deficit = ik_single(C, JM, Tl, ref1, ref4)
+        q, valid, within, sin5, elbow, shoulder, wsing, ssing, excess, deficit = kernel(C, JM, Tl, ref1, ref4)
         status = pose_status_single(valid, within, deficit)
         # the singularity measures stay lists until asked for (IKSolution._expand)
         buf = bytearray(384)

@@ -245,4 +245,230 @@ def _coupled_arm(JM, q1, t2, t3):
     return out
 
 
-__all__ = ["ik_single"]
+
+def _wrap(d: float, lo_b: float, hi_b: float) -> float:
+    """:func:`kinematics.joint_map.map_joint`'s wrap of one value that lies in ``[lo_b, hi_b]``."""
+    if -3.0 * PI < lo_b and hi_b <= 3.0 * PI:
+        if hi_b > PI and d > PI:
+            d = d - TWO_PI
+        if lo_b <= -PI and d <= -PI:
+            d = d + TWO_PI
+        return d
+    return d - TWO_PI * math.ceil((d - PI) * (1.0 / TWO_PI))
+
+
+def _limit(q: float, kind: int, lo: float, hi: float) -> tuple[float, bool]:
+    """:func:`kinematics.joint_map.limit_joint` of one value, the same arithmetic."""
+    if kind == 0:
+        return q, True
+    if kind == 1:
+        return q, lo <= q <= hi
+    if kind == 2:
+        q = q - TWO_PI if q > hi else (q + TWO_PI if q < lo else q)
+        return q, lo <= q <= hi
+    k_lo = float(math.ceil((lo - q) / TWO_PI))
+    k_hi = float(math.floor((hi - q) / TWO_PI))
+    ok = k_lo <= k_hi
+    return q + TWO_PI * (min(max(0.0, k_lo), k_hi) if ok else 0.0), ok
+
+
+def ik_single_batched(C, JM, T, ref1: float, ref4: float):
+    """All 8 branches of one pose with the batched solver's arithmetic, operation for operation
+    (:func:`kinematics.solvers.spherical._solve_chunk`; ``math``'s atan2, acos, sqrt, cos and
+    sin give the same floats as numpy's here, which ``tests/kinematics/test_single_paths.py``
+    checks): the batched result of the pose, bit for bit (signed zeros aside), in plain floats.
+
+    :func:`ik_single` is faster but rounds differently (it divides where the batched code
+    multiplies by a reciprocal, ...): its joints agree to ~1e-11, further near a singularity.
+    ``kinematics.ik(..., check=True)`` of one pose (``sixr ik``, ``/v1/ik``) used the batched
+    solver, so it uses this one. Returns what :func:`ik_single` returns.
+    """
+    (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = T[0], T[1], T[2]
+    # --- step 1: T' = L T K
+    rx, ry, rz, pp = [r00, r10, r20], [r01, r11, r21], [r02, r12, r22], [p0, p1, p2]
+    if not C.identity_right_rot:
+        RK = C.RK_list
+        rx_n = [rx[i] * RK[0][0] + ry[i] * RK[1][0] + rz[i] * RK[2][0] for i in range(3)]
+        rz_n = [rx[i] * RK[0][2] + ry[i] * RK[1][2] + rz[i] * RK[2][2] for i in range(3)]
+    else:
+        rx_n, rz_n = rx, rz
+    pk = C.pK_list
+    for i in range(3):
+        acc = pp[i]
+        for col, kcoef in ((rx, pk[0]), (ry, pk[1]), (rz, pk[2])):
+            if kcoef:
+                acc = acc + col[i] * kcoef
+        pp[i] = acc
+    rx, rz = rx_n, rz_n
+    if not C.identity_left:
+        RL = C.RL_list
+        rx = [RL[i][0] * rx[0] + RL[i][1] * rx[1] + RL[i][2] * rx[2] for i in range(3)]
+        rz = [RL[i][0] * rz[0] + RL[i][1] * rz[1] + RL[i][2] * rz[2] for i in range(3)]
+        pp = [RL[i][0] * pp[0] + RL[i][1] * pp[1] + RL[i][2] * pp[2] for i in range(3)]
+    pL = C.pL_list
+    pp = [pp[i] + pL[i] if pL[i] else pp[i] for i in range(3)]
+    b6 = C.b6
+    wx = pp[0] - b6 * rz[0] if b6 else pp[0]
+    wy = pp[1] - b6 * rz[1] if b6 else pp[1]
+    wz = pp[2] - b6 * rz[2] if b6 else pp[2]
+    x0, x1, x2 = rx
+    z0, z1, z2 = rz
+
+    # --- step 2: theta1 per shoulder
+    e = C.e
+    rho2 = wx * wx + wy * wy
+    u2 = rho2 - e * e
+    has_shoulder = u2 >= -2.0 * REACH_TOL_M * max(abs(e), 1.0)
+    u_abs = _sqrt(u2 if u2 > 0.0 else 0.0)
+    ssing = rho2 < SHOULDER_SINGULAR_M ** 2
+    sh = []
+    for u in (u_abs, -u_abs):
+        num_c = u * wx
+        num_s = u * wy
+        if e:
+            num_c += e * wy
+            num_s -= e * wx
+        if ssing:
+            sh.append(None)
+        else:
+            inv_rho2 = 1.0 / rho2
+            sh.append((_atan2(num_s, num_c), num_c * inv_rho2, num_s * inv_rho2, u))
+    if ssing:
+        t1a, t1b = ref1, ref1 + PI
+        sh = [(t1a, math.cos(t1a), math.sin(t1a), u_abs), (t1b, math.cos(t1b), math.sin(t1b), -u_abs)]
+
+    a1, a2, L, sa1, sa3, phi = C.a1, C.a2, C.L, C.sa1, C.sa3, C.phi
+    cphi, sphi, s4, s5 = C.cphi, C.sphi, C.s4, C.s5
+    a2L2 = a2 * a2 + L * L
+    inv_2a2L = 1.0 / (2.0 * a2 * L)
+    inv_L = 1.0 / L
+    k3 = -sa3 * sa1
+    nsa3 = -sa3
+    ns45 = -s4 * s5
+    s45 = s4 * s5
+    kind, offs, signs, lo_l, hi_l = JM.kind, JM.offset_list, JM.sign_list, JM.lo_list, JM.hi_list
+    couple = JM.couple
+    # the bounds map_joint gets per joint (spherical._solve_chunk)
+    raw = ((-PI, PI), (-PI, PI), (-PI - phi, PI - phi))
+    arm_b = [sorted((signs[j] * (raw[j][0] - offs[j]), signs[j] * (raw[j][1] - offs[j]))) for j in range(3)]
+    for (jj, _, _) in couple:
+        arm_b[jj] = None
+    wr_b = [sorted((signs[j] * (-PI - offs[j]), signs[j] * (PI - offs[j]))) for j in (3, 4, 5)]
+    off4, sg4 = offs[4], signs[4]
+    b5 = (-wr_b[1][1] - 2.0 * sg4 * off4, -wr_b[1][0] - 2.0 * sg4 * off4)
+
+    def arm_joint(j, t, qs):
+        d = t - offs[j] if offs[j] else t
+        for (jj, i, f) in couple:
+            if jj == j:
+                d = d - f * qs[i]
+        if signs[j] < 0:
+            d = -d
+        bnd = arm_b[j]
+        q = _wrap(d, bnd[0], bnd[1]) if bnd is not None else d - TWO_PI * math.ceil((d - PI) * (1.0 / TWO_PI))
+        return _limit(q, kind[j], lo_l[j], hi_l[j])
+
+    Y = sa1 * (wz - C.b1)
+    q_out = [math.nan] * 48
+    valid = [False] * 8
+    within = [False] * 8
+    sin5 = [0.0] * 4
+    wsing = [False] * 4
+    elbow = [0.0, 0.0]
+    beyond_l = [0.0, 0.0]
+    inside_l = [0.0, 0.0]
+    for si in (0, 1):
+        t1, C1, S1, u = sh[si]
+        # --- step 3
+        X = u - a1 if a1 else u
+        r2 = X * X + Y * Y
+        cg = (r2 - a2L2) * inv_2a2L
+        r = _sqrt(r2)
+        beyond = r - C.reach_max
+        inside = C.reach_min - r
+        beyond_l[si], inside_l[si] = beyond, inside
+        ok = beyond <= REACH_TOL_M and inside <= REACH_TOL_M and has_shoulder
+        cg = 1.0 if cg > 1.0 else (-1.0 if cg < -1.0 else cg)
+        g_abs = _acos(cg)
+        sg_abs = _sqrt(max(1.0 - cg * cg, 0.0))
+        elbow[si] = sg_abs
+        up = -sa1 * (1.0 if si == 0 else -1.0)
+        kc = a2 + L * cg
+        # Rz(theta1)^T, Rx(alpha1)^T of x' and z' (to_frame3's first half)
+        v1x_x, v1y_x, v2y_x = C1 * x0 + S1 * x1, C1 * x1 - S1 * x0, sa1 * x2
+        v1x_z, v1y_z, v2y_z = C1 * z0 + S1 * z1, C1 * z1 - S1 * z0, sa1 * z2
+        M21, M23 = k3 * v1y_x, k3 * v1y_z
+        q1, in1 = arm_joint(0, t1, (None, None, None))
+        for ei in (0, 1):
+            es = up if ei == 0 else -up
+            sg = es * sg_abs
+            t3 = es * g_abs - phi
+            # --- step 4
+            ks = L * sg
+            nc2 = X * kc + Y * ks
+            ns2 = Y * kc - X * ks
+            t2 = _atan2(ns2, nc2)
+            a2r = a2 / r2 if r2 else math.copysign(math.inf, a2)
+            dx = (X - a2r * nc2) * inv_L
+            dy = (Y - a2r * ns2) * inv_L
+            C23 = dx * cphi + dy * sphi
+            S23 = dy * cphi - dx * sphi
+            # --- step 5
+            M11 = C23 * v1x_x + S23 * v2y_x
+            M31 = nsa3 * (C23 * v2y_x - S23 * v1x_x)
+            M13 = C23 * v1x_z + S23 * v2y_z
+            M33 = nsa3 * (C23 * v2y_z - S23 * v1x_z)
+            S5 = _sqrt(M13 * M13 + M23 * M23)
+            C5 = ns45 * M33
+            t5 = _atan2(S5, C5)
+            ws = S5 < WRIST_SINGULAR_SIN
+            if ws:
+                t4 = ref4
+                C4, S4 = math.cos(ref4), math.sin(ref4)
+                C5 = -1.0 if C5 < 0.0 else 1.0
+                t5 = PI if C5 < 0.0 else 0.0
+                S5w = 0.0
+            else:
+                t4 = _atan2(s5 * M23, s5 * M13)
+                k5 = s5 / S5
+                C4, S4 = M13 * k5, M23 * k5
+                S5w = S5
+            t6 = _atan2(s45 * (S4 * M11 - C4 * M21), C5 * (C4 * M11 + S4 * M21) + s4 * S5w * M31)
+            ai = 2 * ei + si
+            sin5[ai] = S5 if ok else math.nan
+            wsing[ai] = ws
+            # --- controller joints (spherical._solve_chunk's loops)
+            q2, in2 = arm_joint(1, t2, (q1, None, None))
+            q3, in3 = arm_joint(2, t3, (q1, q2, None))
+            wa: list = []
+            wb: list = []
+            for jw, t in ((3, t4), (4, t5), (5, t6)):
+                off, sgn = offs[jw], signs[jw]
+                d = t - off if off else t
+                if sgn < 0:
+                    d = -d
+                lo_b, hi_b = wr_b[jw - 3]
+                qa, ina = _limit(_wrap(d, lo_b, hi_b), kind[jw], lo_l[jw], hi_l[jw])
+                if jw == 4:
+                    d = -d - (2.0 * sgn * off) if off else -d
+                    qb, inb = _limit(_wrap(d, b5[0], b5[1]), kind[jw], lo_l[jw], hi_l[jw])
+                elif kind[jw] <= 1:
+                    qb, inb = _limit(qa - PI if qa > 0.0 else qa + PI, kind[jw], lo_l[jw], hi_l[jw])
+                else:
+                    w = qa + PI
+                    qb, inb = _limit(w - TWO_PI * math.ceil((w - PI) * (1.0 / TWO_PI)), kind[jw], lo_l[jw], hi_l[jw])
+                wa += (qa, ina)
+                wb += (qb, inb)
+            k = 4 * ei + 2 * si
+            arm_in = ok and in1 and in2 and in3
+            within[k] = arm_in and wa[1] and wa[3] and wa[5]
+            within[k + 1] = arm_in and wb[1] and wb[3] and wb[5]
+            if ok:
+                q_out[6 * k:6 * k + 12] = (q1, q2, q3, wa[0], wa[2], wa[4], q1, q2, q3, wb[0], wb[2], wb[4])
+                valid[k] = valid[k + 1] = True
+    excess = min(beyond_l)
+    deficit = max(inside_l) if has_shoulder else abs(e) - _sqrt(rho2)
+    return q_out, valid, within, sin5, elbow, u_abs, wsing, ssing, excess, deficit
+
+
+__all__ = ["ik_single", "ik_single_batched"]
