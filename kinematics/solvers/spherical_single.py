@@ -11,6 +11,7 @@ poses.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 from ..joint_map import wrap_and_limit
 from ..tolerances import REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
@@ -272,6 +273,22 @@ def _limit(q: float, kind: int, lo: float, hi: float) -> tuple[float, bool]:
     return q + TWO_PI * (min(max(0.0, k_lo), k_hi) if ok else 0.0), ok
 
 
+@lru_cache(maxsize=128)
+def _bounds(JM, phi: float):
+    """The ranges ``map_joint`` gets per joint in ``spherical._solve_chunk`` (None where J2/J3
+    are coupled): the arm's three, the wrist's three, the flipped theta5's; once per chain."""
+    offs, signs = JM.offset_list, JM.sign_list
+    raw = ((-PI, PI), (-PI, PI), (-PI - phi, PI - phi))
+    arm_b: list[list[float] | None] = [sorted((signs[j] * (raw[j][0] - offs[j]), signs[j] * (raw[j][1] - offs[j])))
+                                       for j in range(3)]
+    for (jj, _, _) in JM.couple:
+        arm_b[jj] = None
+    wr_b = [sorted((signs[j] * (-PI - offs[j]), signs[j] * (PI - offs[j]))) for j in (3, 4, 5)]
+    off4, sg4 = offs[4], signs[4]
+    b5 = (-wr_b[1][1] - 2.0 * sg4 * off4, -wr_b[1][0] - 2.0 * sg4 * off4)
+    return arm_b, wr_b, b5
+
+
 def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     """All 8 branches of one pose with the batched solver's arithmetic, operation for operation
     (:func:`kinematics.solvers.spherical._solve_chunk`; ``math``'s atan2, acos, sqrt, cos and
@@ -321,21 +338,19 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     has_shoulder = u2 >= -2.0 * REACH_TOL_M * max(abs(e), 1.0)
     u_abs = _sqrt(u2 if u2 > 0.0 else 0.0)
     ssing = rho2 < SHOULDER_SINGULAR_M ** 2
-    sh = []
-    for u in (u_abs, -u_abs):
-        num_c = u * wx
-        num_s = u * wy
-        if e:
-            num_c += e * wy
-            num_s -= e * wx
-        if ssing:
-            sh.append(None)
-        else:
-            inv_rho2 = 1.0 / rho2
-            sh.append((_atan2(num_s, num_c), num_c * inv_rho2, num_s * inv_rho2, u))
+    sh: list[tuple[float, float, float, float]] = []
     if ssing:
         t1a, t1b = ref1, ref1 + PI
         sh = [(t1a, math.cos(t1a), math.sin(t1a), u_abs), (t1b, math.cos(t1b), math.sin(t1b), -u_abs)]
+    else:
+        inv_rho2 = 1.0 / rho2
+        for u in (u_abs, -u_abs):
+            num_c = u * wx
+            num_s = u * wy
+            if e:
+                num_c += e * wy
+                num_s -= e * wx
+            sh.append((_atan2(num_s, num_c), num_c * inv_rho2, num_s * inv_rho2, u))
 
     a1, a2, L, sa1, sa3, phi = C.a1, C.a2, C.L, C.sa1, C.sa3, C.phi
     cphi, sphi, s4, s5 = C.cphi, C.sphi, C.s4, C.s5
@@ -348,14 +363,11 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     s45 = s4 * s5
     kind, offs, signs, lo_l, hi_l = JM.kind, JM.offset_list, JM.sign_list, JM.lo_list, JM.hi_list
     couple = JM.couple
-    # the bounds map_joint gets per joint (spherical._solve_chunk)
-    raw = ((-PI, PI), (-PI, PI), (-PI - phi, PI - phi))
-    arm_b = [sorted((signs[j] * (raw[j][0] - offs[j]), signs[j] * (raw[j][1] - offs[j]))) for j in range(3)]
-    for (jj, _, _) in couple:
-        arm_b[jj] = None
-    wr_b = [sorted((signs[j] * (-PI - offs[j]), signs[j] * (PI - offs[j]))) for j in (3, 4, 5)]
-    off4, sg4 = offs[4], signs[4]
-    b5 = (-wr_b[1][1] - 2.0 * sg4 * off4, -wr_b[1][0] - 2.0 * sg4 * off4)
+    arm_b, wr_b, b5 = _bounds(JM, phi)
+    wrist_simple = all(offs[j] == 0.0 and kind[j] <= 1 for j in (3, 4, 5))
+    neg4, neg5, neg6 = signs[3] < 0, signs[4] < 0, signs[5] < 0
+    all4, all5, all6 = kind[3] == 0, kind[4] == 0, kind[5] == 0
+    lo4, lo5, lo6, hi4, hi5, hi6 = lo_l[3], lo_l[4], lo_l[5], hi_l[3], hi_l[4], hi_l[5]
 
     def arm_joint(j, t, qs):
         d = t - offs[j] if offs[j] else t
@@ -440,6 +452,25 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
             # --- controller joints (spherical._solve_chunk's loops)
             q2, in2 = arm_joint(1, t2, (q1, None, None))
             q3, in3 = arm_joint(2, t3, (q1, q2, None))
+            if wrist_simple:   # zero offsets, limits of kind 0/1: _wrap and _limit inline, the same arithmetic
+                d = -t4 if neg4 else t4
+                qa4 = d + TWO_PI if d <= -PI else d
+                qb4 = qa4 - PI if qa4 > 0.0 else qa4 + PI
+                d = -t5 if neg5 else t5
+                qa5 = d + TWO_PI if d <= -PI else d
+                d = -d
+                qb5 = d + TWO_PI if d <= -PI else d
+                d = -t6 if neg6 else t6
+                qa6 = d + TWO_PI if d <= -PI else d
+                qb6 = qa6 - PI if qa6 > 0.0 else qa6 + PI
+                k = 4 * ei + 2 * si
+                arm_in = ok and in1 and in2 and in3
+                within[k] = arm_in and (all4 or lo4 <= qa4 <= hi4) and (all5 or lo5 <= qa5 <= hi5) and (all6 or lo6 <= qa6 <= hi6)
+                within[k + 1] = arm_in and (all4 or lo4 <= qb4 <= hi4) and (all5 or lo5 <= qb5 <= hi5) and (all6 or lo6 <= qb6 <= hi6)
+                if ok:
+                    q_out[6 * k:6 * k + 12] = (q1, q2, q3, qa4, qa5, qa6, q1, q2, q3, qb4, qb5, qb6)
+                    valid[k] = valid[k + 1] = True
+                continue
             wa: list = []
             wb: list = []
             for jw, t in ((3, t4), (4, t5), (5, t6)):
