@@ -24,13 +24,12 @@ def fk_view(robot, joints_deg) -> dict:
             "T_base_tcp": T.tolist(), "units": {"xyz_mm": "mm", "T_base_tcp": "m (rotation dimensionless)"}}
 
 
-def _singular(sol, k, sin5, shoulder_m, elbow) -> dict:
-    """Singularity measures of one solution; ``near_wrist``: |theta5| within the planner's
-    warning distance of 0/180 deg (:data:`planner.selection.select.NEAR_SINGULAR_DEG`)."""
-    from .selection.select import NEAR_SINGULAR_DEG
-    return {"sin_theta5": float(sin5), "shoulder_mm": float(shoulder_m) * 1000.0, "elbow": float(elbow),
-            "wrist": bool(sol.wrist_singular[k]), "shoulder": bool(sol.shoulder_singular[k]),
-            "near_wrist": bool(abs(float(sin5)) < math.sin(math.radians(NEAR_SINGULAR_DEG)))}
+def _singular(wrist: bool, shoulder: bool, sin5: float, shoulder_m: float, elbow: float, near_sin: float) -> dict:
+    """Singularity measures of one solution (plain values); ``near_wrist``: |sin theta5| below
+    ``near_sin``, the sine of the planner's warning distance of 0/180 deg
+    (:data:`planner.selection.select.NEAR_SINGULAR_DEG`)."""
+    return {"sin_theta5": sin5, "shoulder_mm": shoulder_m * 1000.0, "elbow": elbow,
+            "wrist": wrist, "shoulder": shoulder, "near_wrist": abs(sin5) < near_sin}
 
 
 def _labels(k: int) -> dict:
@@ -60,33 +59,39 @@ def ik_view(robot, T, q_ref_deg=None, *, all_branches: bool = False) -> dict:
     q_ref = None if q_ref_deg is None else np.radians(np.asarray(q_ref_deg, dtype=float))
     sol = kinematics.ik(robot, T, q_ref=q_ref, check=True)
     var = kinematics.variants(robot, sol)
+    from .selection.select import NEAR_SINGULAR_DEG
+    near = math.sin(math.radians(NEAR_SINGULAR_DEG))
     sols = []
-    labs = var.labels
-    for i in range(len(var)):
-        k = int(var.branch[i])
-        lab = labs[i]
+    # plain values once per answer (one numpy conversion per array, not one per joint)
+    wrist, shoulder = sol.wrist_singular.tolist(), sol.shoulder_singular.tolist()
+    q_deg, branch = np.degrees(var.q).tolist(), var.branch.tolist()
+    sin5, shoulder_m, elbow = var.sin_theta5.tolist(), var.shoulder_m.tolist(), var.elbow.tolist()
+    for i, lab in enumerate(var.labels):
+        k = branch[i]
         sols.append({
-            "joints_deg": [round(float(x), 10) for x in np.degrees(var.q[i])],
+            "joints_deg": [round(x, 10) for x in q_deg[i]],
             "branch": k,
             "labels": {"shoulder": lab.shoulder, "elbow": lab.elbow, "wrist": lab.wrist},
             "within_limits": True,
-            "singular": _singular(sol, k, var.sin_theta5[i], var.shoulder_m[i], var.elbow[i]),
+            "singular": _singular(wrist[k], shoulder[k], sin5[i], shoulder_m[i], elbow[i], near),
         })
     out = {"robot": robot.name, "tool_mm": tool_mm(robot), "status": sol.status_name(), "reason": sol.reason(),
            "solutions": sols}
     if not all_branches:
         return out
-    counts = np.bincount(var.branch, minlength=sol.K) if len(var) else np.zeros(sol.K, dtype=int)
+    counts = np.bincount(var.branch, minlength=sol.K).tolist() if len(var) else [0] * sol.K
+    valid, within, label_index = sol.valid.tolist(), sol.within_limits.tolist(), sol.label_index.tolist()
+    b_deg = np.degrees(sol.q).tolist()
+    b_sin5, b_shoulder_m, b_elbow = sol.sin_theta5.tolist(), sol.shoulder_m.tolist(), sol.elbow.tolist()
     branches = []
     for k in range(sol.K):
-        if not sol.valid[k]:
+        if not valid[k]:
             continue
-        q = sol.q[k]
-        row: dict[str, Any] = {"joints_deg": [round(float(x), 10) + 0.0 for x in np.degrees(q)], "branch": k,
-               "labels": _labels(int(sol.label_index[k])),
-               "within_limits": bool(sol.within_limits[k]), "outside_limits": _outside(robot, q),
+        row: dict[str, Any] = {"joints_deg": [round(x, 10) + 0.0 for x in b_deg[k]], "branch": k,
+               "labels": _labels(int(label_index[k])),
+               "within_limits": bool(within[k]), "outside_limits": _outside(robot, sol.q[k]),
                "variants": int(counts[k]),
-               "singular": _singular(sol, k, sol.sin_theta5[k], sol.shoulder_m[k], sol.elbow[k])}
+               "singular": _singular(wrist[k], shoulder[k], b_sin5[k], b_shoulder_m[k], b_elbow[k], near)}
         branches.append(row)
         if not row["within_limits"]:
             sols.append({key: row[key] for key in ("joints_deg", "branch", "within_limits", "outside_limits", "singular")}
