@@ -271,6 +271,7 @@ function refreshReach() {
 }
 
 async function runReach() {
+  reachTimer = null;
   const seq = ++state.reachSeq;
   busy(1);
   try {
@@ -290,7 +291,8 @@ async function runReach() {
     showReach();
   } finally {
     busy(-1);
-    if (seq === state.reachSeq) state.reachPending = false;
+    // pending until the last request is answered and no newer one waits on its timer
+    if (seq === state.reachSeq && reachTimer === null) state.reachPending = false;
   }
 }
 
@@ -311,8 +313,11 @@ function refreshIk() {
   ikTimer = setTimeout(runIk, 120);
 }
 
+// ikPending (counted in state().busy) stays set while a newer refresh waits on its timer: an
+// answer to an older request is not the page at rest
 async function runIk() {
-  try { await ikOnce(); } finally { state.ikPending = false; }
+  ikTimer = null;
+  try { await ikOnce(); } finally { if (ikTimer === null) state.ikPending = false; }
 }
 
 async function ikOnce() {
