@@ -134,7 +134,7 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
     samp_a = np.arange(len(owner_a)) - first[owner_a]
     P = np.empty((len(owner_a), 4, 4))
     P[first[has_rotation]] = T_base_tcp[has_rotation]
-    for i in np.flatnonzero(~has_rotation):
+    for i in np.flatnonzero(~has_rotation).tolist():
         P[first[i]:first[i] + counts[i]] = sample_about_z(T_base_tcp[i], job.sampling.approach_step_deg)
     sol = kinematics.ik(robot, P, q_ref=q_ref, check=True)
     q = np.where(np.isnan(sol.q), 0.0, sol.q).reshape(-1, 6)
@@ -156,7 +156,7 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
     keep = np.ones(len(rows), dtype=bool)
     for i, wp in enumerate(job.waypoints):
         if wp.pin is not None:
-            a, b = bounds[i], bounds[i + 1]
+            a, b = int(bounds[i]), int(bounds[i + 1])
             keep[a:b] = _pin_mask(job, i, br[a:b])
     sl = np.flatnonzero(keep)
     kept = np.searchsorted(sl, bounds)            # rung i is kept rows kept[i]:kept[i + 1]
@@ -165,13 +165,13 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
     rungs: list[Rung] = []
     failed: list[tuple[int, str]] = []
     for i in range(W):
-        a, b = kept[i], kept[i + 1]
+        a, b = int(kept[i]), int(kept[i + 1])
         rung = Rung(q=q_k[a:b], branch=br_k[a:b], sample=samp_k[a:b], sin_theta5=sin5_k[a:b],
                     shoulder_m=shoulder_k[a:b], elbow=elbow_k[a:b], limit_margin=margin_k[a:b],
                     T_base_tcp=P[pose_bounds[i]:pose_bounds[i + 1]])
         rungs.append(rung)
         if b == a:
-            failed.append((i, _why(job, i, sol, pose_bounds[i], pose_bounds[i + 1], bounds[i + 1] > bounds[i])))
+            failed.append((i, _why(job, i, sol, int(pose_bounds[i]), int(pose_bounds[i + 1]), bool(bounds[i + 1] > bounds[i]))))
     out = Candidates(rungs=rungs, failed=failed)
     if W:       # the rungs are consecutive slices of the gathered fields: those are ``flat``, not a copy of them
         out.__dict__["flat"] = {"q": q_k, "branch": br_k, "sin_theta5": sin5_k, "shoulder_m": shoulder_k, "elbow": elbow_k,

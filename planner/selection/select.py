@@ -255,25 +255,26 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
     sizes = [len(r.q) for r in rungs]
     budget = max(1, min(block, BATCH_ENTRIES))
     inf = np.inf
-    back = []
+    back: list = []
     acc = np.zeros(1)
     for lo, hi, kp in _batches(sizes, budget):
         prev_rung = start if lo == 0 else rungs[lo - 1]
         st = _stack([prev_rung] + rungs[lo:hi], fields, kp)
         n = hi - lo
-        a = Side(*(st[f][:-1] if f in st else None for f in _FIELDS))   # the moves' from and to sides
-        b = Side(*(st[f][1:] if f in st else None for f in _FIELDS))
-        node_total = None
+        a = _partial(st[f][:-1] if f in st else None for f in _FIELDS)   # the moves' from and to sides
+        b = _partial(st[f][1:] if f in st else None for f in _FIELDS)
+        node_total: np.ndarray | None = None
         if nodes:
             node_total = sum(f(ctx, b) for _, f in nodes)
         ka = 1 if lo == 0 else sizes[lo - 1]
         if len(acc) != kp:                  # the previous batch's last rung, padded to this batch's
             acc = np.concatenate([acc[:ka], np.full(kp - ka, inf)])
         padded = [k for k in range(n) if sizes[lo + k] != kp]
-        if padded and node_total is None:
-            node_total = np.zeros((n, kp))
-        for k in padded:
-            node_total[k, sizes[lo + k]:] = inf
+        if padded:
+            if node_total is None:
+                node_total = np.zeros((n, kp))
+            for k in padded:
+                node_total[k, sizes[lo + k]:] = inf
         moves = np.arange(lo, hi)
         accs = np.empty((n, kp))
         arg = np.empty((n, kp), dtype=np.uint8 if kp <= 256 else np.uint16)
@@ -281,7 +282,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
         whole = len(rows) == 1
         extras: list = [None] * n
         for r0, r1 in rows:
-            part = b if whole else Side(*(None if x is None else x[:, r0:r1] for x in _sides(b)))
+            part = b if whole else _partial(None if x is None else x[:, r0:r1] for x in _sides(b))
             E = _edge_sum(ctx, edges, a, part, moves, n, r1 - r0, kp)
             if whole and edge_extra is None:
                 # the hot loop: two numpy calls per rung (three with node terms), nothing else
@@ -342,17 +343,24 @@ def _edge_sum(ctx, edges, a: Side, b: Side, moves, n: int, nb: int, ka: int) -> 
     ``sum(...)`` of the terms would: the same floating-point sums as one move at a time)."""
     if not edges:
         return np.zeros((n, nb, ka))
-    out = None
+    out: np.ndarray | None = None
     for _, f in edges:
         m = f(ctx, a, b, moves)
         if out is None:
             out = m if m.dtype == np.float64 and m.flags.writeable and m.base is None else np.array(m, dtype=float)
         else:
             out += m
+    assert out is not None      # edges is not empty
     return out
 
 
 _FIELDS = ("q", "branch", "sin_theta5", "shoulder_m", "elbow", "limit_margin")
+
+
+def _partial(values) -> Side:
+    """A side of only the fields the terms read (the others None), from an iterable of the fields
+    in :data:`_FIELDS` order: the dataclass types them as arrays, which a partial side is not."""
+    return Side(*values)
 
 
 def _sides(s: Side) -> tuple:
@@ -381,7 +389,7 @@ def _path_side(start: Side, rungs, idx, fields) -> Side:
 
     def gather(f):
         return np.concatenate([getattr(start, f), np.array([getattr(r, f)[k] for r, k in zip(rungs, il)])])
-    return Side(*(gather(f) if f in fields else None for f in _FIELDS))
+    return _partial(gather(f) if f in fields else None for f in _FIELDS)
 
 
 def _breakdown(ctx, nodes, edges, path: Side, cands, idx, edge_extra) -> dict:
@@ -389,8 +397,8 @@ def _breakdown(ctx, nodes, edges, path: Side, cands, idx, edge_extra) -> dict:
     consecutive configurations, the node terms at the chosen candidates (each term elementwise:
     the same numbers as in the recursion)."""
     n = len(idx)
-    a = Side(*(None if x is None else x[:n] for x in _sides(path)))
-    b = Side(*(None if x is None else x[1:] for x in _sides(path)))
+    a = _partial(None if x is None else x[:n] for x in _sides(path))
+    b = _partial(None if x is None else x[1:] for x in _sides(path))
     moves = np.arange(n)
     out = {}
     for name, f in nodes:
@@ -399,7 +407,7 @@ def _breakdown(ctx, nodes, edges, path: Side, cands, idx, edge_extra) -> dict:
         out[name] = float(f(ctx, a, b, moves, pair=True).sum())
     if edge_extra is not None:
         for i in range(n):
-            prev = Side(*(x[i:i + 1] for x in _sides(a)))      # every field: edge_extra reads any
+            prev = _partial(x[i:i + 1] for x in _sides(a))      # every field: edge_extra reads any
             for name, m in (_extra_terms(edge_extra, i, prev, cands.rungs[i]) or {}).items():
                 out[name] = out.get(name, 0.0) + float(m[idx[i], 0])
     return out
