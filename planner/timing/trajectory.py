@@ -375,6 +375,10 @@ class Trajectory:
 MAX_SAMPLES = 5_000_000
 
 
+#: samples evaluated per PhaseStack call in :func:`sample_segments` (bounds its temporaries)
+SAMPLE_CHUNK = 1 << 14
+
+
 def sample_segments(segments, durations: np.ndarray, dt: float):
     """Sample consecutive segments on one grid of period ``dt``; the segment ends (multiples of
     ``dt`` when the time law discretised them) and the final time are samples."""
@@ -401,11 +405,14 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
         if every or len(t[at]):
             stack_of = np.full(len(segments), -1)
             stack_of[phase] = np.arange(len(phase))
-            out = PhaseStack([segments[i] for i in phase]).evaluate(stack_of[seg_of[at]], t[at] - starts[seg_of[at]])
-            if every:
-                q, qd, qdd, jk = out
-            else:
-                q[at], qd[at], qdd[at], jk[at] = out
+            stack = PhaseStack([segments[i] for i in phase])
+            # in chunks of samples: evaluate's dozen (m, 6) temporaries stay a few MB whatever the
+            # plan's length (each sample's values are elementwise: the same numbers in any chunking)
+            m = len(t) if every else len(at)
+            for c0 in range(0, m, SAMPLE_CHUNK):
+                c = slice(c0, min(m, c0 + SAMPLE_CHUNK)) if every else at[c0:c0 + SAMPLE_CHUNK]
+                so = seg_of[c]
+                q[c], qd[c], qdd[c], jk[c] = stack.evaluate(stack_of[so], t[c] - starts[so])
     is_phase = np.zeros(len(segments), dtype=bool)
     is_phase[phase] = True
     for i, seg in enumerate(segments):

@@ -134,6 +134,10 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None, 
 _NEAR = 1.0 - 1e-6
 
 
+#: samples gathered per step of the batched checks (:func:`_check_moves_batched`)
+CHECK_CHUNK = 1 << 14
+
+
 def _ranges(lo: np.ndarray, hi: np.ndarray):
     """The indices of the slices ``[lo[i], hi[i])`` one after the other, and each one's slice number."""
     n = np.maximum(hi - lo, 0)
@@ -164,20 +168,24 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     idx, mv = _ranges(m_lo, m_hi)
     used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
     checks = [(traj.qd, "vel"), (traj.qdd, "acc")] + ([(traj.jerk, "jerk")] if traj.jerk is not None else [])
-    for arr, key in checks:
-        vals = np.abs(arr[idx])
-        Lm = L[key][mv]
-        bad = vals > Lm * (1 + LIMIT_REL_TOL) + 1e-12
-        if key == "jerk":
-            tm = t[idx]
-            bad &= ((tm > starts[mv] + 1e-12) & (tm < starts[mv + 1] - 1e-12))[:, None]
-        if bad.any():
+    # in chunks of samples, so that the gathered (m, 6) temporaries stay a few MB on any plan
+    # (the running maximum of the ratios is the maximum over all: the same number)
+    for c0 in range(0, len(idx), CHECK_CHUNK):
+        ii, mm = idx[c0:c0 + CHECK_CHUNK], mv[c0:c0 + CHECK_CHUNK]
+        for arr, key in checks:
+            vals = np.abs(arr[ii])
+            Lm = L[key][mm]
+            bad = vals > Lm * (1 + LIMIT_REL_TOL) + 1e-12
+            if key == "jerk":
+                tm = t[ii]
+                bad &= ((tm > starts[mm] + 1e-12) & (tm < starts[mm + 1] - 1e-12))[:, None]
+            if bad.any():
+                return None
+            if vals.size:
+                used[key] = max(used[key], float((vals / Lm).max()))
+        qs = traj.q[ii]
+        if ((qs < lo) | (qs > hi)).any():
             return None
-        if vals.size:
-            used[key] = float((vals / Lm).max())
-    qs = traj.q[idx]
-    if ((qs < lo) | (qs > hi)).any():
-        return None
     # between samples: the constant-jerk segments' analytic extremes all at once, the others one by one
     segs = traj.segments
     with_jerk = traj.jerk is not None
@@ -218,13 +226,14 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
         sel[list(lines)] = False
         moves = np.flatnonzero(sel)
         if len(moves):
-            k, owner = _ranges(m_lo[moves], m_hi[moves])
-            mvs = moves[owner]
-            r = traj.q[k] - q_path[mvs]
-            dm = d[mvs]
-            dev = np.abs(r - (np.einsum("ij,ij->i", r, dm) / dd[mvs])[:, None] * dm)
-            if dev.size and dev.max() > STRAIGHT_TOL_RAD * _NEAR:
-                return None
+            k_all, owner = _ranges(m_lo[moves], m_hi[moves])
+            for c0 in range(0, len(k_all), CHECK_CHUNK):
+                k, mvs = k_all[c0:c0 + CHECK_CHUNK], moves[owner[c0:c0 + CHECK_CHUNK]]
+                r = traj.q[k] - q_path[mvs]
+                dm = d[mvs]
+                dev = np.abs(r - (np.einsum("ij,ij->i", r, dm) / dd[mvs])[:, None] * dm)
+                if dev.size and dev.max() > STRAIGHT_TOL_RAD * _NEAR:
+                    return None
     pending = [(i, lines[i], slice(m_lo[i], m_hi[i]), starts[i], fines.get(i)) for i in range(W) if i in lines]
     return used, pending
 
