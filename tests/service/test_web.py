@@ -20,6 +20,8 @@ from serving import serve
 ROOT = Path(__file__).resolve().parents[2]
 JOB = tomllib.loads((ROOT / "experiments/jobs/paper_box.toml").read_text())
 NOA = [0, 0, 1, 0, -1, 0, 1, 0, 0]
+#: the browser checks (a Chromium and the page, about 60 s) run in the slow step (pyproject.toml)
+pytestmark = pytest.mark.slow
 
 
 def _missing() -> str | None:
