@@ -400,17 +400,16 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
     phase = [i for i, seg in enumerate(segments) if isinstance(seg, PhaseSegment) and seg.t.shape[0] == 6]
     if phase:
         every = len(phase) == len(segments)
-        at: slice | np.ndarray = (slice(None) if every else
-                                  np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in phase]))
-        if every or len(t[at]):
+        at = None if every else np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in phase])
+        m = len(t) if at is None else len(at)
+        if m:
             stack_of = np.full(len(segments), -1)
             stack_of[phase] = np.arange(len(phase))
             stack = PhaseStack([segments[i] for i in phase])
             # in chunks of samples: evaluate's dozen (m, 6) temporaries stay a few MB whatever the
             # plan's length (each sample's values are elementwise: the same numbers in any chunking)
-            m = len(t) if every else len(at)
             for c0 in range(0, m, SAMPLE_CHUNK):
-                c = slice(c0, min(m, c0 + SAMPLE_CHUNK)) if every else at[c0:c0 + SAMPLE_CHUNK]
+                c: slice | np.ndarray = slice(c0, min(m, c0 + SAMPLE_CHUNK)) if at is None else at[c0:c0 + SAMPLE_CHUNK]
                 so = seg_of[c]
                 q[c], qd[c], qdd[c], jk[c] = stack.evaluate(stack_of[so], t[c] - starts[so])
     is_phase = np.zeros(len(segments), dtype=bool)
