@@ -63,34 +63,44 @@ class PhaseSegment:
                             j=self.j / k ** 3)
 
     def extrema(self):
-        """Analytic extremes over the whole segment, per joint: (q_min, q_max, |v|max, |a|max, |j|max).
+        """Analytic extremes over the whole segment, per joint: (q_min, q_max, |v|max, |a|max,
+        |j|max) (:func:`phase_extrema`)."""
+        return phase_extrema(self.t, self.j, self.a, self.v, self.p)
 
-        Position extremes lie at phase boundaries or where v(s) = 0 inside a phase; velocity
-        extremes at boundaries or where a(s) = 0; acceleration is piecewise linear.
-        """
-        T, j, a, v, p = self.t, self.j, self.a[:, :-1], self.v[:, :-1], self.p[:, :-1]
-        live = T > 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            # v(s) = v + a s + j s^2 / 2 = 0: two roots where j != 0, one where only a != 0
-            disc = a * a - 2.0 * j * v
-            sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
-            quad = j != 0.0
-            r1 = np.where(quad, (-a + sq) / j, np.where(a != 0.0, -v / a, np.nan))
-            r2 = np.where(quad, (-a - sq) / j, np.nan)
-            s_a = np.where(quad, -a / j, np.nan)           # a(s) = a + j s = 0
-        cand_q = [self.p]
-        for r in (r1, r2):
-            inside = live & (r > 0.0) & (r < T)
-            qr = p + r * (v + r * (a / 2.0 + r * j / 6.0))
-            cand_q.append(np.where(inside, qr, np.nan))
-        inside = live & (s_a > 0.0) & (s_a < T)
-        v_ext = np.where(inside, np.abs(v + s_a * (a + s_a * j / 2.0)), 0.0)
-        allq = np.concatenate(cand_q, axis=1)
-        qmin, qmax = np.nanmin(allq, axis=1), np.nanmax(allq, axis=1)
-        vmax = np.maximum(np.abs(self.v).max(axis=1), v_ext.max(axis=1) if v_ext.shape[1] else 0.0)
-        amax = np.abs(self.a).max(axis=1)
-        jmax = np.abs(self.j).max(axis=1) if self.j.shape[1] else np.zeros(self.t.shape[0])
-        return qmin, qmax, vmax, amax, jmax
+
+def phase_extrema(t, j, a, v, p):
+    """Analytic extremes of constant-jerk phases, over the last axis (the phases): ``t``, ``j``
+    (..., P) durations and jerks, ``a``, ``v``, ``p`` (..., P + 1) the states at the phase
+    boundaries. Returns (q_min, q_max, |v|max, |a|max, |j|max), each (...): one segment's per
+    joint (:meth:`PhaseSegment.extrema`) or a stack's (:meth:`PhaseStack.extrema`).
+
+    Position extremes lie at phase boundaries or where v(s) = 0 inside a phase; velocity
+    extremes at boundaries or where a(s) = 0; acceleration is piecewise linear.
+    """
+    T, j0, a0, v0, p0 = t, j, a[..., :-1], v[..., :-1], p[..., :-1]
+    live = T > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # v(s) = v + a s + j s^2 / 2 = 0: two roots where j != 0, one where only a != 0
+        disc = a0 * a0 - 2.0 * j0 * v0
+        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        quad = j0 != 0.0
+        r1 = np.where(quad, (-a0 + sq) / j0, np.where(a0 != 0.0, -v0 / a0, np.nan))
+        r2 = np.where(quad, (-a0 - sq) / j0, np.nan)
+        s_a = np.where(quad, -a0 / j0, np.nan)           # a(s) = a + j s = 0
+    cand_q = [p]
+    for r in (r1, r2):
+        inside = live & (r > 0.0) & (r < T)
+        qr = p0 + r * (v0 + r * (a0 / 2.0 + r * j0 / 6.0))
+        cand_q.append(np.where(inside, qr, np.nan))
+    inside = live & (s_a > 0.0) & (s_a < T)
+    v_ext = np.where(inside, np.abs(v0 + s_a * (a0 + s_a * j0 / 2.0)), 0.0)
+    allq = np.concatenate(cand_q, axis=-1)
+    qmin, qmax = np.nanmin(allq, axis=-1), np.nanmax(allq, axis=-1)
+    phases = t.shape[-1]
+    vmax = np.maximum(np.abs(v).max(axis=-1), v_ext.max(axis=-1) if phases else 0.0)
+    amax = np.abs(a).max(axis=-1)
+    jmax = np.abs(j).max(axis=-1) if phases else np.zeros(t.shape[:-1])
+    return qmin, qmax, vmax, amax, jmax
 
 
 def profile_values(traj, into: list) -> bool:
@@ -227,28 +237,7 @@ class PhaseStack:
 
     def extrema(self):
         """:meth:`PhaseSegment.extrema` of every segment: (S, n) each, the same numbers."""
-        T, j, a, v, p = self.t, self.j, self.a[:, :, :-1], self.v[:, :, :-1], self.p[:, :, :-1]
-        live = T > 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            disc = a * a - 2.0 * j * v
-            sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
-            quad = j != 0.0
-            r1 = np.where(quad, (-a + sq) / j, np.where(a != 0.0, -v / a, np.nan))
-            r2 = np.where(quad, (-a - sq) / j, np.nan)
-            s_a = np.where(quad, -a / j, np.nan)
-        cand_q = [self.p]
-        for r in (r1, r2):
-            inside = live & (r > 0.0) & (r < T)
-            qr = p + r * (v + r * (a / 2.0 + r * j / 6.0))
-            cand_q.append(np.where(inside, qr, np.nan))
-        inside = live & (s_a > 0.0) & (s_a < T)
-        v_ext = np.where(inside, np.abs(v + s_a * (a + s_a * j / 2.0)), 0.0)
-        allq = np.concatenate(cand_q, axis=2)
-        qmin, qmax = np.nanmin(allq, axis=2), np.nanmax(allq, axis=2)
-        vmax = np.maximum(np.abs(self.v).max(axis=2), v_ext.max(axis=2) if self.P else 0.0)
-        amax = np.abs(self.a).max(axis=2)
-        jmax = np.abs(self.j).max(axis=2) if self.P else np.zeros(self.t.shape[:2])
-        return qmin, qmax, vmax, amax, jmax
+        return phase_extrema(self.t, self.j, self.a, self.v, self.p)
 
 
 # peaks of the quintic's derivatives for u in [0, 1]: s' max 15/8 at u = 1/2, |s''| max
