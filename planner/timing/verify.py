@@ -199,11 +199,12 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
         for val, key in ((vmax, "vel"), (amax, "acc")) + (((jmax, "jerk"),) if with_jerk else ()):
             if np.any(val > L[key][phase] * (1 + LIMIT_REL_TOL) + 1e-12):
                 return None
-    smooth = [i for i in range(W) if i not in set(phase) and isinstance(segs[i], SmoothSegment)]
+    in_phase = set(phase)
+    smooth = [i for i in range(W) if i not in in_phase and isinstance(segs[i], SmoothSegment)]
     if smooth and not _smooth_between_batched(robot, traj, smooth, lims, torque, used, fines):
         return None
     for i in range(W):
-        if i in fines or (phase and isinstance(segs[i], PhaseSegment) and torque is None):
+        if i in fines or i in in_phase:
             continue
         try:
             fines[i] = _between_samples(robot, segs[i], lims[i], starts[i], i, with_jerk, traj.dt, torque, used)
