@@ -235,6 +235,56 @@ class PhaseStack:
             jk[hold] = 0.0
         return q, qd, qdd, jk
 
+    def evaluate_sorted(self, seg: np.ndarray, tau: np.ndarray):
+        """:meth:`evaluate` for samples in order of segment, and of time within a segment (what
+        :func:`sample_segments` passes): the same numbers bit for bit, in a fraction of the numpy
+        passes. Each (segment, joint)'s phase of a sample is not counted sample by sample: one
+        search finds, for every phase end, the first sample at or after it (the samples' keys
+        ``seg + i tau`` are sorted, and numpy orders complex numbers by real part, then
+        imaginary: the comparisons are ``seg`` and ``tau`` themselves, exact), and a running sum
+        over the samples of those first samples gives each sample's count of phase ends at or
+        before it, as :meth:`evaluate` counts them."""
+        seg = np.asarray(seg)
+        tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration[seg])
+        m = len(tau)
+        n, P = self.n, self.P
+        if m == 0:
+            return tuple(np.empty((0, n)) for _ in range(4))
+        s0, s1 = int(seg[0]), int(seg[-1]) + 1
+        key = np.empty(m, dtype=complex)
+        key.real, key.imag = seg, tau
+        ends = np.empty((s1 - s0, n, P), dtype=complex)
+        ends.real = np.arange(s0, s1)[:, None, None]
+        ends.imag = self.starts[s0:s1, :, 1:]
+        first = np.searchsorted(key, ends.reshape(-1), side="left")          # (segments, n, P) flat
+        joint = np.broadcast_to(np.arange(n)[None, :, None], ends.shape).reshape(-1)
+        k = np.bincount(first * n + joint, minlength=(m + 1) * n)[:m * n].reshape(m, n)
+        np.cumsum(k, axis=0, out=k)
+        # the ends of the segments before a sample's are all at or before it: P each
+        k -= (P * (seg - s0))[:, None]
+        # past a segment's own end (its last real phase's end: the padding's ends equal it) a
+        # joint holds its final state
+        cnt = self.count[seg][:, None]
+        hold = k >= cnt
+        np.minimum(k, cnt - 1, out=k)
+        at = (seg * (n * P))[:, None] + (np.arange(n) * P)[None, :]
+        at += k
+        at1 = (seg * (n * (P + 1)))[:, None] + (np.arange(n) * (P + 1))[None, :]
+        at1 += k
+        s = np.minimum(tau[:, None] - self.starts.reshape(-1).take(at1), self.t.reshape(-1).take(at))
+        j, a, v, p = (self.j.reshape(-1).take(at), self.a.reshape(-1).take(at1), self.v.reshape(-1).take(at1),
+                      self.p.reshape(-1).take(at1))
+        q = p + s * (v + s * (a / 2.0 + s * j / 6.0))
+        qd = v + s * (a + s * j / 2.0)
+        qdd = a + s * j
+        jk = j
+        r, c = np.nonzero(hold)
+        if len(r):
+            last = seg[r]
+            q[r, c], qd[r, c], qdd[r, c] = self.p[last, c, -1], self.v[last, c, -1], self.a[last, c, -1]
+            jk[r, c] = 0.0
+        return q, qd, qdd, jk
+
     def extrema(self):
         """:meth:`PhaseSegment.extrema` of every segment: (S, n) each, the same numbers."""
         return phase_extrema(self.t, self.j, self.a, self.v, self.p)
@@ -364,8 +414,11 @@ class Trajectory:
 MAX_SAMPLES = 5_000_000
 
 
-#: samples evaluated per PhaseStack call in :func:`sample_segments` (bounds its temporaries)
-SAMPLE_CHUNK = 1 << 14
+#: samples evaluated per PhaseStack call in :func:`sample_segments`: bounds its temporaries,
+#: and keeps them in the cache. Measured (200 moves, 16k samples, CPU time, same run): 1,024 /
+#: 2,048 / 4,096 / 16,384 samples a chunk 0.37 / 0.34 / 0.74 / 0.81x the time of one
+#: :meth:`PhaseStack.evaluate` per 16,384
+SAMPLE_CHUNK = 1 << 11
 
 
 def sample_segments(segments, durations: np.ndarray, dt: float):
@@ -400,7 +453,7 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
             for c0 in range(0, m, SAMPLE_CHUNK):
                 c: slice | np.ndarray = slice(c0, min(m, c0 + SAMPLE_CHUNK)) if at is None else at[c0:c0 + SAMPLE_CHUNK]
                 so = seg_of[c]
-                q[c], qd[c], qdd[c], jk[c] = stack.evaluate(stack_of[so], t[c] - starts[so])
+                q[c], qd[c], qdd[c], jk[c] = stack.evaluate_sorted(stack_of[so], t[c] - starts[so])
     is_phase = np.zeros(len(segments), dtype=bool)
     is_phase[phase] = True
     for i, seg in enumerate(segments):

@@ -140,6 +140,30 @@ def test_phase_stack_evaluate_and_extrema_equal_each_segment():
         assert np.array_equal(g, np.array(r))
 
 
+def test_phase_stack_evaluate_sorted_equals_evaluate():
+    """The sampler's search-based phase lookup against evaluate()'s count of phase ends, bit for
+    bit: sorted local times at every phase end of every joint, just before and after them, past
+    the end (holds), and chunks that start and stop inside a segment (as sample_segments cuts)."""
+    robot = load("abb_irb1200")
+    rng = np.random.default_rng(11)
+    segs = random_segments(robot, rng, 45)
+    stack = PhaseStack(segs)
+    taus = []
+    for s in segs:
+        ends = np.cumsum(s.t, axis=1).ravel()
+        taus.append(np.sort(np.concatenate([rng.uniform(-0.01, s.duration + 0.01, 25), ends, np.nextafter(ends, -1),
+                                            np.nextafter(ends, 2), [0.0, s.duration, s.duration + 1.0]])))
+    seg = np.concatenate([np.full(len(x), i) for i, x in enumerate(taus)])
+    tau = np.concatenate(taus)
+    cuts = [0, *sorted(rng.choice(np.arange(1, len(tau)), 12, replace=False)), len(tau)]
+    for lo, hi in zip(cuts[:-1], cuts[1:]):
+        got = stack.evaluate_sorted(seg[lo:hi], tau[lo:hi])
+        ref = stack.evaluate(seg[lo:hi], tau[lo:hi])
+        for g, r in zip(got, ref):
+            assert np.array_equal(g, r)
+    assert all(len(x) == 0 for x in stack.evaluate_sorted(seg[:0], tau[:0]))
+
+
 @pytest.fixture(scope="module")
 def paper():
     rep = run_selection(load_job("experiments/jobs/paper_box.toml"), "paper")
