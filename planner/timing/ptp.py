@@ -45,13 +45,27 @@ def ruckig_segment(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0=None) -> Phase
     return seg
 
 
-_ENGINES = threading.local()   # per thread: dt -> (Ruckig, InputParameter, Trajectory), reused
+_ENGINES = threading.local()   # per thread: dt -> _Engine, reused
 
 
-def _engine(dt: float):
+class _Engine:
     """One ruckig object set per control period (and thread), reused for every move: building
-    them costs more than the calculation. ``calculate`` keeps no state between calls, and every
-    field a move uses is set before each one."""
+    them costs more than the calculation. ``calculate`` keeps no state between calls; the
+    limits and the duration discretisation stay set from the last move and are set again only
+    when a move's differ (``lim`` holds the last limits object itself, so ``is`` is safe)."""
+
+    __slots__ = ("otg", "inp", "traj", "lim", "discrete")
+
+    def __init__(self, dt: float):
+        from ruckig import InputParameter, Ruckig, Synchronization
+        from ruckig import Trajectory as RTrajectory
+        self.otg, self.inp, self.traj = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
+        self.inp.synchronization = Synchronization.Phase
+        self.lim: MoveLimits | None = None
+        self.discrete: bool | None = None
+
+
+def _engine(dt: float) -> _Engine:
     cache = getattr(_ENGINES, "by_dt", None)
     if cache is None:
         cache = _ENGINES.by_dt = {}
@@ -59,36 +73,41 @@ def _engine(dt: float):
     if eng is None:
         if len(cache) >= 8:            # a long-lived service sees few control periods: keep it small
             cache.clear()
-        from ruckig import InputParameter, Ruckig, Synchronization
-        from ruckig import Trajectory as RTrajectory
-        inp = InputParameter(6)
-        inp.synchronization = Synchronization.Phase
-        eng = cache[dt] = (Ruckig(6, dt), inp, RTrajectory(6))
+        eng = cache[dt] = _Engine(dt)
     return eng
+
+
+def _list(x) -> list:
+    return x if isinstance(x, list) else np.asarray(x, dtype=float).tolist()
 
 
 def _calculate(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool):
     """ruckig's calculation of one move on the reused objects; returns its Trajectory (valid until
-    the next call)."""
+    the next call). The states may be lists of floats (taken as they are) or arrays."""
     from ruckig import DurationDiscretization, Result, RuckigError
-    otg, inp, traj = _engine(dt)
-    inp.current_position = np.asarray(q0, dtype=float).tolist()
-    inp.current_velocity = np.asarray(v0, dtype=float).tolist()
-    inp.current_acceleration = _ZERO6 if a0 is None else np.asarray(a0, dtype=float).tolist()
-    inp.target_position = np.asarray(q1, dtype=float).tolist()
-    inp.target_velocity = np.asarray(v1, dtype=float).tolist()
+    eng = _engine(dt)
+    inp = eng.inp
+    inp.current_position = _list(q0)
+    inp.current_velocity = _list(v0)
+    inp.current_acceleration = _ZERO6 if a0 is None else _list(a0)
+    inp.target_position = _list(q1)
+    inp.target_velocity = _list(v1)
     inp.target_acceleration = _ZERO6
-    inp.max_velocity = lim.vel.tolist()
-    inp.max_acceleration = lim.acc.tolist()
-    inp.max_jerk = lim.jerk.tolist()
-    inp.duration_discretization = DurationDiscretization.Discrete if discrete else DurationDiscretization.Continuous
+    if eng.lim is not lim:
+        inp.max_velocity = lim.vel.tolist()
+        inp.max_acceleration = lim.acc.tolist()
+        inp.max_jerk = lim.jerk.tolist()
+        eng.lim = lim
+    if eng.discrete is not discrete:
+        inp.duration_discretization = DurationDiscretization.Discrete if discrete else DurationDiscretization.Continuous
+        eng.discrete = discrete
     try:
-        res = otg.calculate(inp, traj)
+        res = eng.otg.calculate(inp, eng.traj)
     except RuckigError as exc:   # ruckig raises for invalid input instead of returning an error
         raise TimingError(f"ruckig rejected the move: {exc}") from None
     if res != Result.Working and res != Result.Finished:
         raise TimingError(f"ruckig could not compute the move: {res}")
-    return traj
+    return eng.traj
 
 
 _ZERO6 = [0.0] * 6
@@ -98,45 +117,62 @@ def _ruckig(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool) -> P
     return phase_segment(_calculate(q0, v0, q1, v1, lim, dt, a0, discrete))
 
 
-def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
-    """``ruckig_segment(q_from[n], 0, q_to[n], 0, limits[n], dt)`` for every n, the same numbers:
-    the profiles of all moves converted in one array and stretched to whole periods in one
-    operation each (:meth:`PhaseSegment.stretched`'s, per element)."""
-    flat: list[float] = []
-    out: list[PhaseSegment | None] = [None] * len(q_from)
-    rows, ks, durations, stretch = [], [], [], []
-    for n in range(len(q_from)):
-        traj = _calculate(q_from[n], _ZERO6, q_to[n], _ZERO6, limits[n], dt, None, False)
+class _Segments:
+    """ruckig moves converted together: each move's profiles go into one flat list as it is
+    calculated (ruckig's Trajectory object is reused), and all of them become one array at the
+    end, the rest-to-rest ones stretched to whole periods in one operation each
+    (:meth:`PhaseSegment.stretched`'s, per element: the same numbers as :func:`ruckig_segment`)."""
+
+    def __init__(self, dt: float):
+        self.dt = dt
+        self.flat: list[float] = []
+        self.rows: list = []            # (key, k, duration, stretched) per move read into ``flat``
+        self.done: dict = {}            # key -> PhaseSegment of the moves read the general way
+
+    def add(self, key, traj, at_rest: bool) -> None:
         d = float(traj.duration)
-        m = _whole_periods(d, dt)
-        if not profile_values(traj, flat):       # brake pre-phases (not from rest): the general way
+        m = _whole_periods(d, self.dt) if at_rest else 0
+        # a move from rest has no brake pre-phase (ruckig brakes only from a state beyond the limits)
+        if not profile_values(traj, self.flat, brakes=not at_rest):
             seg = phase_segment(traj)
-            out[n] = seg.stretched(m * dt) if m > 0 else seg
-            continue
+            self.done[key] = seg.stretched(m * self.dt) if m > 0 else seg
+            return
         k, duration = 1.0, d
         if m > 0:                               # m > 0 needs d > 0
-            duration = float(m * dt)
+            duration = float(m * self.dt)
             k = duration / d
             if k < 1.0 - 1e-12:
                 raise ValueError(f"stretched: {duration} s is shorter than the segment's {d} s")
-        rows.append(n)
-        ks.append(k)
-        durations.append(duration)
-        stretch.append(m > 0)
-    if rows:
-        X = np.array(flat, dtype=float).reshape(len(rows), -1, 38)
-        s = np.array(stretch)
+        self.rows.append((key, k, duration, m > 0))
+
+    def segments(self) -> dict:
+        out = dict(self.done)
+        if not self.rows:
+            return out
+        X = np.array(self.flat, dtype=float).reshape(len(self.rows), -1, 38)
+        s = np.array([r[3] for r in self.rows])
         if s.any():
-            k1 = np.array(ks)[s][:, None, None]
-            k2 = np.array([k ** 2 for k in ks])[s][:, None, None]
-            k3 = np.array([k ** 3 for k in ks])[s][:, None, None]
+            ks = [r[1] for r in self.rows if r[3]]
+            k1 = np.array(ks)[:, None, None]
+            k2 = np.array([k ** 2 for k in ks])[:, None, None]
+            k3 = np.array([k ** 3 for k in ks])[:, None, None]
             X[s, :, :7] = X[s, :, :7] * k1            # t k, j / k^3, v / k, a / k^2
             X[s, :, 7:14] = X[s, :, 7:14] / k3
             X[s, :, 22:30] = X[s, :, 22:30] / k1
             X[s, :, 30:38] = X[s, :, 30:38] / k2
-        for r, n in enumerate(rows):
-            out[n] = segment_of_row(X[r], durations[r])
-    return out      # type: ignore[return-value]
+        for r, (key, _, duration, _) in enumerate(self.rows):
+            out[key] = segment_of_row(X[r], duration)
+        return out
+
+
+def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
+    """``ruckig_segment(q_from[n], 0, q_to[n], 0, limits[n], dt)`` for every n, the same numbers,
+    converted together (:class:`_Segments`)."""
+    batch = _Segments(dt)
+    for n, (a, b) in enumerate(zip(np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist())):
+        batch.add(n, _calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False), True)
+    made = batch.segments()
+    return [made[n] for n in range(len(q_from))]
 
 
 def _whole_periods(duration: float, dt: float) -> int:
@@ -174,10 +210,9 @@ def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
 
 def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
     """:func:`stop_durations` with each move's limits given."""
-    zero = np.zeros(6)
     out = np.empty(len(q_from))
-    for n in range(len(q_from)):
-        d = float(_calculate(q_from[n], zero, q_to[n], zero, limits[n], dt, None, False).duration)
+    for n, (a, b) in enumerate(zip(np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist())):
+        d = float(_calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False).duration)
         k = _whole_periods(d, dt)
         out[n] = float(k * dt) if k > 0 else d
     return out
@@ -303,22 +338,31 @@ def time_ptp(robot, q_path: np.ndarray, fj, pl, dt: float = 0.004, blend: str = 
 def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     """ruckig segments through the passing velocities ``v``, and the waypoints whose blend ruckig
     rejected (they become stops). The linear moves (``lines``) keep their segment from ``stop``
-    (they start and end at rest, or overlap at their blended corners)."""
+    (they start and end at rest, or overlap at their blended corners). Each move is
+    :func:`ruckig_segment`'s, the profiles converted together (:class:`_Segments`)."""
     v = np.array(v)
-    segments, stopped = [], []
+    stopped = []
+    batch = _Segments(dt)
+    qs = q_path.tolist()
+    vs = v.tolist()
     for i in range(len(q_path) - 1):
         if i in lines:
-            segments.append(stop[i])
+            batch.done[i] = stop[i]
             continue
+        at_rest = not (any(vs[i]) or any(vs[i + 1]))
         try:
-            segments.append(ruckig_segment(q_path[i], v[i], q_path[i + 1], v[i + 1], limits[i], dt))
+            traj = _calculate(qs[i], vs[i], qs[i + 1], vs[i + 1], limits[i], dt, None, not at_rest)
         except TimingError as exc:
             # keep the plan safe: stop at this waypoint instead (and say so)
             notes.append(f"waypoints[{i}]: blend into it not possible ({exc}); it stops there")
             v[i + 1] = 0.0
+            vs[i + 1] = _ZERO6
             stopped.append(i)
-            segments.append(ruckig_segment(q_path[i], v[i], q_path[i + 1], v[i + 1], limits[i], dt))
-    return segments, stopped
+            at_rest = not any(vs[i])
+            traj = _calculate(qs[i], vs[i], qs[i + 1], vs[i + 1], limits[i], dt, None, not at_rest)
+        batch.add(i, traj, at_rest)
+    made = batch.segments()
+    return [made[i] for i in range(len(q_path) - 1)], stopped
 
 
 __all__ = ["time_ptp", "ruckig_segment", "stop_durations", "passing_velocities", "TimingError"]

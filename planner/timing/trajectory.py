@@ -103,12 +103,14 @@ def phase_extrema(t, j, a, v, p):
     return qmin, qmax, vmax, amax, jmax
 
 
-def profile_values(traj, into: list) -> bool:
+def profile_values(traj, into: list, brakes: bool = True) -> bool:
     """Append a ruckig ``Trajectory``'s profiles to the flat list ``into``, joint by joint
     ``t (7), j (7), p (8), v (8), a (8)`` (38 numbers); False (and ``into`` unchanged) when a
-    joint brakes first or the profile has other lengths (then :func:`phase_segment` reads it)."""
+    joint brakes first or the profile has other lengths (then :func:`phase_segment` reads it).
+    ``brakes=False``: the caller knows the move has no brake pre-phase (a move from rest), and
+    the check is skipped."""
     profiles = traj.profiles[0]          # one copy of ruckig's profiles (each access copies them all)
-    if any(pr.brake.duration > 0 for pr in profiles):
+    if brakes and any(pr.brake.duration > 0 for pr in profiles):
         return False
     mark = len(into)
     for pr in profiles:
@@ -188,8 +190,9 @@ class PhaseStack:
         self.count = np.array([s.t.shape[1] for s in segments])        # each segment's own phase count
         self.duration = np.array([s.duration for s in segments], dtype=float)
         if all(c == P for c in self.count):           # the common case: no padding
-            self.t, self.j = np.stack([s.t for s in segments]), np.stack([s.j for s in segments])
-            self.p, self.v, self.a = (np.stack([getattr(s, name) for s in segments]) for name in ("p", "v", "a"))
+            # (one concatenate of the (n, P) arrays, reshaped: np.stack's per-array reshaping cost more)
+            self.t, self.j, self.p, self.v, self.a = (
+                np.concatenate([getattr(s, name) for s in segments]).reshape(S, n, -1) for name in "tjpva")
         else:
             self.t, self.j = np.zeros((S, n, P)), np.zeros((S, n, P))
             self.p, self.v, self.a = (np.empty((S, n, P + 1)) for _ in range(3))
@@ -235,7 +238,7 @@ class PhaseStack:
             jk[hold] = 0.0
         return q, qd, qdd, jk
 
-    def evaluate_sorted(self, seg: np.ndarray, tau: np.ndarray):
+    def evaluate_sorted(self, seg: np.ndarray, tau: np.ndarray, out=None):
         """:meth:`evaluate` for samples in order of segment, and of time within a segment (what
         :func:`sample_segments` passes): the same numbers bit for bit, in a fraction of the numpy
         passes. Each (segment, joint)'s phase of a sample is not counted sample by sample: one
@@ -243,13 +246,16 @@ class PhaseStack:
         ``seg + i tau`` are sorted, and numpy orders complex numbers by real part, then
         imaginary: the comparisons are ``seg`` and ``tau`` themselves, exact), and a running sum
         over the samples of those first samples gives each sample's count of phase ends at or
-        before it, as :meth:`evaluate` counts them."""
+        before it, as :meth:`evaluate` counts them. ``out``: four (m, n) arrays to write q, qd,
+        qdd and jerk into (returned)."""
         seg = np.asarray(seg)
         tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration[seg])
         m = len(tau)
         n, P = self.n, self.P
+        if out is None:
+            out = tuple(np.empty((m, n)) for _ in range(4))
         if m == 0:
-            return tuple(np.empty((0, n)) for _ in range(4))
+            return out
         s0, s1 = int(seg[0]), int(seg[-1]) + 1
         key = np.empty(m, dtype=complex)
         key.real, key.imag = seg, tau
@@ -274,10 +280,22 @@ class PhaseStack:
         s = np.minimum(tau[:, None] - self.starts.reshape(-1).take(at1), self.t.reshape(-1).take(at))
         j, a, v, p = (self.j.reshape(-1).take(at), self.a.reshape(-1).take(at1), self.v.reshape(-1).take(at1),
                       self.p.reshape(-1).take(at1))
-        q = p + s * (v + s * (a / 2.0 + s * j / 6.0))
-        qd = v + s * (a + s * j / 2.0)
-        qdd = a + s * j
-        jk = j
+        q, qd, qdd, jk = out
+        # q = p + s * (v + s * (a / 2 + s * j / 6)), qd = v + s * (a + s * j / 2), qdd = a + s * j,
+        # as evaluate() writes them (the same operations in the same order, into ``out``)
+        np.multiply(s, j, out=jk)
+        np.add(a, jk, out=qdd)
+        np.divide(jk, 2.0, out=qd)
+        qd += a
+        qd *= s
+        qd += v
+        np.divide(jk, 6.0, out=q)
+        q += a / 2.0
+        q *= s
+        q += v
+        q *= s
+        q += p
+        jk[...] = j
         r, c = np.nonzero(hold)
         if len(r):
             last = seg[r]
@@ -453,7 +471,10 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
             for c0 in range(0, m, SAMPLE_CHUNK):
                 c: slice | np.ndarray = slice(c0, min(m, c0 + SAMPLE_CHUNK)) if at is None else at[c0:c0 + SAMPLE_CHUNK]
                 so = seg_of[c]
-                q[c], qd[c], qdd[c], jk[c] = stack.evaluate_sorted(stack_of[so], t[c] - starts[so])
+                if at is None:
+                    stack.evaluate_sorted(stack_of[so], t[c] - starts[so], out=(q[c], qd[c], qdd[c], jk[c]))
+                else:
+                    q[c], qd[c], qdd[c], jk[c] = stack.evaluate_sorted(stack_of[so], t[c] - starts[so])
     is_phase = np.zeros(len(segments), dtype=bool)
     is_phase[phase] = True
     for i, seg in enumerate(segments):

@@ -368,3 +368,51 @@ def test_stop_segments_in_one_array_equal_ruckig_segment(dt):
         same_segment(g, ruckig_segment(a, z, b, z, lim, dt))
         same_segment(g, fresh_ruckig_segment(a, z, b, z, lim, dt))
     assert got[0].duration == 0.0 and got[1].duration > 0
+
+
+def test_moves_from_rest_have_no_brake_pre_phase():
+    """The assumption behind skipping the brake check of rest-to-rest moves (profile_values with
+    brakes=False): ruckig brakes first only from a state beyond the limits, never from rest."""
+    from ruckig import InputParameter, Ruckig, Synchronization
+    from ruckig import Trajectory as RTrajectory
+    rng = np.random.default_rng(21)
+    for name in ("lai6r", "ur5e", "abb_irb1200"):
+        robot = load(name)
+        q0, q1 = random_moves(robot, rng, 150)
+        for a, b, f in zip(q0, q1, rng.uniform(1, 100, 150)):
+            lim = move_limits(robot, float(f))
+            otg, inp, tr = Ruckig(6, 0.004), InputParameter(6), RTrajectory(6)
+            inp.synchronization = Synchronization.Phase
+            inp.current_position, inp.target_position = a.tolist(), b.tolist()
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = lim.vel.tolist(), lim.acc.tolist(), lim.jerk.tolist()
+            otg.calculate(inp, tr)
+            assert all(pr.brake.duration == 0.0 for pr in tr.profiles[0])
+
+
+def test_blended_moves_converted_together_equal_fresh_segments():
+    """_blended's batched conversion: each move is the segment new ruckig objects give (passing
+    moves with ruckig's discrete duration, moves at rest at both ends stretched), and a blend
+    ruckig rejects becomes a stop there, as move by move."""
+    from planner.timing.ptp import _blended
+    robot = load("kuka_kr6_r700_sixx")
+    rng = np.random.default_rng(4)
+    W = 40
+    q_path = np.vstack([robot.lower * 0.5, rng.uniform(robot.lower * 0.8, robot.upper * 0.8, (W, 6))])
+    limits = [move_limits(robot, float(f)) for f in rng.uniform(20, 100, W)]
+    v = rng.uniform(-1, 1, (W + 1, 6)) * np.array([x.vel for x in limits] + [limits[-1].vel]) * 0.5
+    v[0] = v[-1] = 0.0
+    v[5::6] = 0.0                                       # some moves at rest at one or both ends
+    v[7] *= 40.0                                        # a passing velocity ruckig must reject
+    notes: list = []
+    got, stopped = _blended(q_path, v, limits, 0.004, notes, [None] * W, {})
+    vv = v.copy()
+    ref_stopped = []
+    for i in range(W):
+        try:
+            ref = fresh_ruckig_segment(q_path[i], vv[i], q_path[i + 1], vv[i + 1], limits[i], 0.004)
+        except Exception:
+            vv[i + 1] = 0.0
+            ref_stopped.append(i)
+            ref = fresh_ruckig_segment(q_path[i], vv[i], q_path[i + 1], vv[i + 1], limits[i], 0.004)
+        same_segment(got[i], ref)
+    assert stopped == ref_stopped and 6 in stopped and len(notes) == len(stopped)
