@@ -33,7 +33,10 @@ to 5e-16 relative (1e-14 s) on 60,000 random moves of four robots at three feeds
 whole (Kb, Ka) matrix vectorised; the whole-period stretch ``ceil(T / dt - 1e-9)``
 (:func:`planner.timing.ptp.ruckig_segment`) is then exact except for a move whose continuous
 duration lies within rounding (:data:`BOUNDARY_REL`) of where the period count changes, which
-is timed by ruckig itself (:func:`_stop_durations`). ``method="ruckig"`` times every pair with
+is timed by ruckig itself (:func:`_stop_durations`), as is a move of at most one period (ruckig
+times a move of 1e-15 rad or less as zero; :func:`planner.timing.stop_time.tiny_moves`). The closed
+form and its constants live in :mod:`planner.timing.stop_time` (the ptp law's passing velocities
+use them too). ``method="ruckig"`` times every pair with
 ruckig (Ka x Kb calls per move): the reference, tested equal to the closed form bit for bit.
 """
 
@@ -46,15 +49,8 @@ from typing import Any
 
 import numpy as np
 
-#: a move whose continuous duration ``T`` lies within ``BOUNDARY_REL * T / dt`` (+ 1e-12) control
-#: periods of where the period count changes (``T / dt = n + 1e-9``) is timed by ruckig itself:
-#: the closed form agrees with ruckig to 5e-16 relative on random moves (tested to 1e-14), so
-#: only such a move could round to another count. A move of exactly n periods, 1e-9 periods
-#: from the change, is decided by the closed form up to n ~ 1e4 (common: round limits, moves of
-#: 180 deg)
-BOUNDARY_REL = 1e-13
-#: ruckig_segment's own rounding of the stretch to whole periods (planner/timing/ptp.py)
-_CEIL_SLACK = 1e-9
+from ..timing.stop_time import _CEIL_SLACK, BOUNDARY_REL, joint_stop_times, tiny_moves
+
 METHODS = ("closed-form", "ruckig")
 
 
@@ -67,42 +63,10 @@ def _limits(robot, fj: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def _stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
     """Durations (N,) s of the rest-to-rest moves ``q_from[n] -> q_to[n]`` ((N, 6) rad each) at
     joint feed ``fj`` (percent, a number or (N,)): :func:`planner.timing.ptp.stop_durations`
-    (exactly ``ruckig_segment(...).duration``, one reused ruckig object), imported when needed."""
+    with ``method="ruckig"`` (exactly ``ruckig_segment(...).duration``, one reused ruckig object per
+    move, not the closed form: the reference), imported when needed."""
     from ..timing.ptp import stop_durations
-    return stop_durations(robot, q_from, q_to, fj, dt)
-
-
-def joint_stop_times(d: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """Time-optimal rest-to-rest duration (s) of one joint over the distance ``|d|`` (rad) under
-    velocity, acceleration and jerk limits ``v, a, j`` (broadcast).
-
-    The profile ramps the velocity up to its peak ``vp`` and down again (symmetric), cruising
-    at ``v`` when the distance allows. A ramp to ``vp`` lasts :math:`\\tau(v_p) = v_p / a + a / j`
-    when :math:`v_p \\ge a^2 / j` (the acceleration limit is reached), else
-    :math:`2 \\sqrt{v_p / j}`, and the two ramps cover :math:`v_p \\tau(v_p)`. Hence
-
-    .. math::
-        T = \\begin{cases}
-        \\tau(v) + d / v & d \\ge v \\tau(v) \\\\
-        2 (v_p / a + a / j),\\ v_p = \\tfrac{a}{2}\\left(\\sqrt{a^2/j^2 + 4 d / a} - a / j\\right)
-            & 2 a^3 / j^2 \\le d < v \\tau(v) \\\\
-        4 \\sqrt[3]{d / (2 j)} & d < \\min(2 a^3 / j^2, v \\tau(v))
-        \\end{cases}
-
-    References: the seven-phase jerk-limited profile of Berscheid and Kroeger, "Jerk-limited
-    Real-time Trajectory Generation with Arbitrary Target States", RSS 2021 (ruckig), for a
-    start and target at rest.
-    """
-    d = np.abs(np.asarray(d, dtype=float))
-    a_j = a / j
-    tau_v = np.where(v >= a * a_j, v / a + a_j, 2.0 * np.sqrt(v / j))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cruise = tau_v + d / v
-        vp = 0.5 * a * (np.sqrt(a_j * a_j + 4.0 * d / a) - a_j)
-        ramp = 2.0 * (vp / a + a_j)
-        jerk_only = 4.0 * np.cbrt(d / (2.0 * j))
-    short = np.where(d >= 2.0 * a * a_j * a_j, ramp, jerk_only)
-    return np.where(d >= v * tau_v, cruise, short)
+    return stop_durations(robot, q_from, q_to, fj, dt, method="ruckig")
 
 
 def _unique_columns(q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -156,12 +120,12 @@ def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float,
         np.maximum(out, np.take(gj[ib], ia, axis=1), out=out)    # rows, then columns: 5x a 2-D fancy index
     # A joint whose duration is within rounding of a period change may round either way by one
     # period: where such a joint comes within a period of the move's maximum, ruckig decides.
-    amb = None
+    amb = tiny_moves(out, dt)             # a period or less: ruckig times the tiniest as zero
     for gj, nj, ia, ib in tables:
         if nj.any():
             m = np.take(nj[ib], ia, axis=1) & (np.take(gj[ib], ia, axis=1) > out - 1.5 * dt)
-            amb = m if amb is None else amb | m
-    if amb is not None and amb.any():
+            amb |= m
+    if amb.any():
         bb, aa = np.nonzero(amb)
         out[bb, aa] = _stop_durations(robot, qa[aa], qb[bb], fj, dt)
     return out

@@ -181,12 +181,11 @@ def _whole_periods(duration: float, dt: float) -> int:
     return int(math.ceil(duration / dt - 1e-9))
 
 
-def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
+def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004, method: str = "closed-form") -> np.ndarray:
     """Durations (s) of the rest-to-rest phase-synchronised moves ``q_from[n] -> q_to[n]``.
 
     Exactly ``ruckig_segment(q_from[n], 0, q_to[n], 0, move_limits(robot, fj[n]), dt).duration``
-    (the continuous duration stretched to whole control periods), from one reused ruckig object
-    and without reading the profiles.
+    (the continuous duration stretched to whole control periods).
 
     Parameters
     ----------
@@ -196,7 +195,14 @@ def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
         Joint feed of each move, percent.
     dt : float
         Control period, s.
+    method : "closed-form" | "ruckig"
+        ``"closed-form"``: the joints' time-optimal times in closed form, stretched
+        (:func:`.stop_time.stretched_stop_durations`), and ruckig for the moves within rounding
+        of a change of period count; ``"ruckig"``: one ruckig calculation per move on one reused
+        object (the reference). The two are equal bit for bit (tested).
     """
+    if method not in ("closed-form", "ruckig"):
+        raise TimingError(f"method: expected 'closed-form' or 'ruckig', got {method!r}")
     q_from, q_to = (np.asarray(x, dtype=float).reshape(-1, 6) for x in (q_from, q_to))
     if len(q_from) != len(q_to):
         raise TimingError(f"stop_durations: q_from has {len(q_from)} moves, q_to {len(q_to)}")
@@ -205,11 +211,27 @@ def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004) -> np.ndarray:
     for f in map(float, fjs):
         if f not in by_fj:
             by_fj[f] = move_limits(robot, f)
-    return _stop_durations(q_from, q_to, [by_fj[float(f)] for f in fjs], dt)
+    limits = [by_fj[float(f)] for f in fjs]
+    if method == "ruckig":
+        return _ruckig_stop_durations(q_from, q_to, limits, dt)
+    return _stop_durations(q_from, q_to, limits, dt)
 
 
 def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
-    """:func:`stop_durations` with each move's limits given."""
+    """:func:`stop_durations` (closed form) with each move's limits given."""
+    from .stop_time import stretched_stop_durations
+    if not len(q_from):
+        return np.empty(0)
+    v, a, j = (np.array([getattr(x, f) for x in limits]) for f in ("vel", "acc", "jerk"))
+    out, amb = stretched_stop_durations(q_to - q_from, v, a, j, dt)
+    if amb.any():
+        k = np.flatnonzero(amb)
+        out[k] = _ruckig_stop_durations(q_from[k], q_to[k], [limits[i] for i in k], dt)
+    return out
+
+
+def _ruckig_stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
+    """:func:`stop_durations` by ruckig, move by move, with each move's limits given."""
     out = np.empty(len(q_from))
     for n, (a, b) in enumerate(zip(np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist())):
         d = float(_calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False).duration)

@@ -102,6 +102,12 @@ def test_duration_matrix_closed_form_equals_ruckig(name):
         assert near.all() if shift else not near.any()
         got = stop_duration_matrix(robot, qa, qb, 100.0, dt)[:, 0]
         assert got.tolist() == _stop_durations(robot, np.repeat(qa, len(d), 0), qb, 100.0, dt).tolist()
+    # near-identical candidates: ruckig times a move of 1e-15 rad or less as zero, the closed form
+    # as a period (the tiny moves go to ruckig)
+    qa = rng.uniform(robot.lower * 0.5, robot.upper * 0.5, (4, 6))
+    qb = np.vstack([qa[0] + 1e-15, qa[1] + 1e-14, qa[2] + 1e-9, qa[3]])
+    got = stop_duration_matrix(robot, qa, qb, 100.0, dt)
+    assert got.tolist() == stop_duration_matrix(robot, qa, qb, 100.0, dt, method="ruckig").tolist()
     with pytest.raises(ValueError, match="method"):
         stop_duration_matrix(robot, qa, qb, 100.0, dt, method="proxy")
 

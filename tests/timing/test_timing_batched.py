@@ -416,3 +416,33 @@ def test_blended_moves_converted_together_equal_fresh_segments():
             ref = fresh_ruckig_segment(q_path[i], vv[i], q_path[i + 1], vv[i + 1], limits[i], 0.004)
         same_segment(got[i], ref)
     assert stopped == ref_stopped and 6 in stopped and len(notes) == len(stopped)
+
+
+@pytest.mark.parametrize("name", ["lai6r", "ur5e", "fanuc_crx10ia"])
+def test_stop_durations_closed_form_equal_ruckig_at_period_boundaries(name):
+    """The closed form against ruckig, bit for bit, where it is hardest: moves whose limiting joint
+    cruises for a whole number of periods (the duration at a change of period count), moves of
+    1e-15 to 1e-9 rad (a fraction of a period), zero moves, and random moves at random feeds."""
+    from planner.timing.stop_time import joint_stop_times
+    robot = load(name)
+    rng = np.random.default_rng(9)
+    dt = 0.004
+    lim = move_limits(robot, 100.0)
+    q0 = rng.uniform(robot.lower * 0.5, robot.upper * 0.5, (300, 6))
+    d = np.zeros((300, 6))
+    jt = rng.integers(0, 6, 300)
+    v, a, j = lim.vel[jt], lim.acc[jt], lim.jerk[jt]
+    tau = np.where(v >= a * a / j, v / a + a / j, 2 * np.sqrt(v / j))
+    n = np.ceil(2 * tau / dt) + rng.integers(1, 200, 300)                        # long enough to cruise
+    d[np.arange(300), jt] = v * (n * dt - tau) * rng.choice([-1, 1], 300)        # T = n dt, give or take rounding
+    assert np.allclose(joint_stop_times(d[np.arange(300), jt], v, a, j), n * dt, rtol=1e-12)
+    d[:40] = rng.choice([1e-15, 1e-12, 1e-9], (40, 6)) * rng.choice([0, 1], (40, 6))
+    d[40:50] = 0.0
+    q1 = q0 + d
+    q1r = np.clip(q0 + rng.normal(0, 0.5, (300, 6)), robot.lower, robot.upper)
+    for qa, qb, fj in ((q0, q1, 100.0), (q0, q1r, rng.uniform(1, 100, 300))):
+        got = stop_durations(robot, qa, qb, fj, dt)
+        ref = stop_durations(robot, qa, qb, fj, dt, method="ruckig")
+        assert got.tolist() == ref.tolist()
+    with pytest.raises(Exception, match="method"):
+        stop_durations(robot, q0, q1, 100.0, dt, method="cdist")
