@@ -123,9 +123,15 @@ class _Segments:
     end, the rest-to-rest ones stretched to whole periods in one operation each
     (:meth:`PhaseSegment.stretched`'s, per element: the same numbers as :func:`ruckig_segment`)."""
 
-    def __init__(self, dt: float):
+    #: moves whose profiles are converted from the flat list at once: the list's float objects
+    #: cost 32 bytes a number (73 MB for 10,000 moves at once), the array 8
+    FLUSH = 512
+
+    def __init__(self, dt: float, n: int):
         self.dt = dt
         self.flat: list[float] = []
+        self.X = np.empty((n, 6 * 38))  # rows of the moves read into ``flat``, FLUSH at a time
+        self.filled = 0
         self.rows: list = []            # (key, k, duration, stretched) per move read into ``flat``
         self.done: dict = {}            # key -> PhaseSegment of the moves read the general way
 
@@ -144,12 +150,22 @@ class _Segments:
             if k < 1.0 - 1e-12:
                 raise ValueError(f"stretched: {duration} s is shorter than the segment's {d} s")
         self.rows.append((key, k, duration, m > 0))
+        if len(self.rows) % self.FLUSH == 0:
+            self._flush()
+
+    def _flush(self) -> None:
+        r = len(self.rows)
+        if r > self.filled:
+            self.X[self.filled:r] = np.array(self.flat, dtype=float).reshape(r - self.filled, -1)
+            self.filled = r
+            self.flat.clear()
 
     def segments(self) -> dict:
         out = dict(self.done)
         if not self.rows:
             return out
-        X = np.array(self.flat, dtype=float).reshape(len(self.rows), -1, 38)
+        self._flush()
+        X = self.X[:len(self.rows)].reshape(len(self.rows), 6, 38)
         s = np.array([r[3] for r in self.rows])
         if s.any():
             ks = [r[1] for r in self.rows if r[3]]
@@ -168,7 +184,7 @@ class _Segments:
 def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
     """``ruckig_segment(q_from[n], 0, q_to[n], 0, limits[n], dt)`` for every n, the same numbers,
     converted together (:class:`_Segments`)."""
-    batch = _Segments(dt)
+    batch = _Segments(dt, len(q_from))
     for n, (a, b) in enumerate(zip(np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist())):
         batch.add(n, _calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False), True)
     made = batch.segments()
@@ -364,7 +380,7 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     :func:`ruckig_segment`'s, the profiles converted together (:class:`_Segments`)."""
     v = np.array(v)
     stopped = []
-    batch = _Segments(dt)
+    batch = _Segments(dt, len(q_path) - 1)
     qs = q_path.tolist()
     vs = v.tolist()
     for i in range(len(q_path) - 1):

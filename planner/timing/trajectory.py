@@ -437,6 +437,8 @@ MAX_SAMPLES = 5_000_000
 #: 2,048 / 4,096 / 16,384 samples a chunk 0.37 / 0.34 / 0.74 / 0.81x the time of one
 #: :meth:`PhaseStack.evaluate` per 16,384
 SAMPLE_CHUNK = 1 << 11
+#: segments stacked together in :func:`sample_segments` (a stack is 300 bytes a segment)
+STACK_CHUNK = 1 << 10
 
 
 def sample_segments(segments, durations: np.ndarray, dt: float):
@@ -458,23 +460,32 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
     bounds = np.searchsorted(seg_of, np.arange(len(segments) + 1))
     # the joint-space constant-jerk segments all at once (PhaseStack), the others one by one
     phase = [i for i, seg in enumerate(segments) if isinstance(seg, PhaseSegment) and seg.t.shape[0] == 6]
-    if phase:
-        every = len(phase) == len(segments)
-        at = None if every else np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in phase])
-        m = len(t) if at is None else len(at)
-        if m:
-            stack_of = np.full(len(segments), -1)
-            stack_of[phase] = np.arange(len(phase))
-            stack = PhaseStack([segments[i] for i in phase])
-            # in chunks of samples: evaluate's dozen (m, 6) temporaries stay a few MB whatever the
-            # plan's length (each sample's values are elementwise: the same numbers in any chunking)
-            for c0 in range(0, m, SAMPLE_CHUNK):
-                c: slice | np.ndarray = slice(c0, min(m, c0 + SAMPLE_CHUNK)) if at is None else at[c0:c0 + SAMPLE_CHUNK]
+    stack_of = np.full(len(segments), -1)
+    # in groups of segments (each group's stack a few MB whatever the plan's length), each
+    # group's samples in chunks: evaluate's dozen (m, 6) temporaries stay in the cache (each
+    # sample's values are elementwise: the same numbers in any grouping and chunking)
+    for g0 in range(0, len(phase), STACK_CHUNK):
+        group = phase[g0:g0 + STACK_CHUNK]
+        stack_of[group] = np.arange(len(group))
+        if group[-1] - group[0] == len(group) - 1:          # consecutive segments: one slice of samples
+            lo, hi = int(bounds[group[0]]), int(bounds[group[-1] + 1])
+            at = None
+            m = hi - lo
+        else:
+            at = np.concatenate([np.arange(bounds[i], bounds[i + 1]) for i in group])
+            m = len(at)
+        if not m:
+            continue
+        stack = PhaseStack([segments[i] for i in group])
+        for c0 in range(0, m, SAMPLE_CHUNK):
+            if at is None:
+                c = slice(lo + c0, lo + min(m, c0 + SAMPLE_CHUNK))
                 so = seg_of[c]
-                if at is None:
-                    stack.evaluate_sorted(stack_of[so], t[c] - starts[so], out=(q[c], qd[c], qdd[c], jk[c]))
-                else:
-                    q[c], qd[c], qdd[c], jk[c] = stack.evaluate_sorted(stack_of[so], t[c] - starts[so])
+                stack.evaluate_sorted(stack_of[so], t[c] - starts[so], out=(q[c], qd[c], qdd[c], jk[c]))
+            else:
+                ci = at[c0:c0 + SAMPLE_CHUNK]
+                so = seg_of[ci]
+                q[ci], qd[ci], qdd[ci], jk[ci] = stack.evaluate_sorted(stack_of[so], t[ci] - starts[so])
     is_phase = np.zeros(len(segments), dtype=bool)
     is_phase[phase] = True
     for i, seg in enumerate(segments):

@@ -136,6 +136,8 @@ _NEAR = 1.0 - 1e-6
 
 #: samples gathered per step of the batched checks (:func:`_check_moves_batched`)
 CHECK_CHUNK = 1 << 14
+#: constant-jerk segments bounded together (:meth:`.trajectory.PhaseStack.extrema`)
+EXTREMA_CHUNK = 1 << 10
 
 
 def _ranges(lo: np.ndarray, hi: np.ndarray):
@@ -191,13 +193,15 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     with_jerk = traj.jerk is not None
     fines: dict = {}
     phase = [i for i in range(W) if torque is None and isinstance(segs[i], PhaseSegment)]
-    if phase:
-        qmin, qmax, vmax, amax, jmax = PhaseStack([segs[i] for i in phase]).extrema()
-        low, up = robot.lower - POSITION_TOL_RAD, robot.upper + POSITION_TOL_RAD
+    low, up = robot.lower - POSITION_TOL_RAD, robot.upper + POSITION_TOL_RAD
+    # in chunks of segments: the extremes' (S, 6, 3P + 1) temporaries stay a few MB
+    for c0 in range(0, len(phase), EXTREMA_CHUNK):
+        part = phase[c0:c0 + EXTREMA_CHUNK]
+        qmin, qmax, vmax, amax, jmax = PhaseStack([segs[i] for i in part]).extrema()
         if np.any(qmin < low) or np.any(qmax > up):
             return None
         for val, key in ((vmax, "vel"), (amax, "acc")) + (((jmax, "jerk"),) if with_jerk else ()):
-            if np.any(val > L[key][phase] * (1 + LIMIT_REL_TOL) + 1e-12):
+            if np.any(val > L[key][part] * (1 + LIMIT_REL_TOL) + 1e-12):
                 return None
     in_phase = set(phase)
     smooth = [i for i in range(W) if i not in in_phase and isinstance(segs[i], SmoothSegment)]
