@@ -446,3 +446,29 @@ def test_stop_durations_closed_form_equal_ruckig_at_period_boundaries(name):
         assert got.tolist() == ref.tolist()
     with pytest.raises(Exception, match="method"):
         stop_durations(robot, q0, q1, 100.0, dt, method="cdist")
+
+
+@pytest.mark.parametrize("stack_chunk, sample_chunk", [(1 << 10, 1 << 11), (3, 7), (1, 1)])
+def test_sample_segments_groups_and_chunks_equal_each_segment(monkeypatch, stack_chunk, sample_chunk):
+    """sample_segments with constant-jerk segments between others (quintic moves: groups of
+    segments that are not consecutive), in any grouping and chunking: each sample is its own
+    segment's evaluation at its local time, bit for bit."""
+    from planner.timing import trajectory as TR
+    robot = load("lai6r")
+    rng = np.random.default_rng(12)
+    q0, q1 = random_moves(robot, rng, 14)
+    z = np.zeros(6)
+    segs = [TR.QuinticSegment(q0[k], q1[k], 0.3 + 0.01 * k) if k % 4 == 3 else
+            ruckig_segment(q0[k], z, q1[k], z, move_limits(robot, 60.0), 0.004) for k in range(14)]
+    durations = np.array([s.duration for s in segs])
+    monkeypatch.setattr(TR, "STACK_CHUNK", stack_chunk)
+    monkeypatch.setattr(TR, "SAMPLE_CHUNK", sample_chunk)
+    t, q, qd, qdd, jk, _, starts = TR.sample_segments(segs, durations, 0.004)
+    ends = np.concatenate([starts, [t[-1]]])
+    for i, seg in enumerate(segs):
+        inside = (t >= ends[i]) & ((t < ends[i + 1]) | (i == len(segs) - 1))
+        ref = seg.evaluate(t[inside] - ends[i])
+        for got, r in zip((q, qd, qdd), ref[:3]):
+            assert np.array_equal(got[inside], r)
+        if isinstance(seg, PhaseSegment):
+            assert np.array_equal(jk[inside], ref[3])
