@@ -26,9 +26,15 @@ def init_worker(parent_pid: int | None = None) -> None:
     """Import what planning needs (paid once, before the worker reports ready, not by the first
     request), and exit when the service process is gone (a SIGKILLed service must not leave
     orphan workers behind: a thread checks the parent every 0.5 s)."""
+    import gc
+
     from ..pipeline import warm_up
     from ..registry import DEFAULT_MODE
     warm_up((DEFAULT_MODE,))   # the default time law; smooth's and fixed's modules load on first use
+    # what the imports built lives as long as the worker: out of every later collection
+    # (https://docs.python.org/3/library/gc.html#gc.freeze). A full collection otherwise walks
+    # all of it: 31-45 ms of a 1,000-waypoint plan's 0.35-0.43 s, 100-170 ms at 10,000 (measured)
+    gc.freeze()
     if parent_pid is not None:
         def watch():
             while os.getppid() == parent_pid:

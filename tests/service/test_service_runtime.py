@@ -207,3 +207,17 @@ def test_a_job_whose_end_the_store_cannot_take_is_not_left_running(tmp_path, mak
         db.close()
     assert status == "failed" and "database or disk is full" in error
     assert c.get(f"/v1/jobs/{jid}").json()["status"] == "failed"
+
+
+def test_a_warmed_worker_freezes_its_imports_out_of_the_collections():
+    """init_worker ends with gc.freeze(): the objects of the imports are in the permanent
+    generation (full collections skip them), and a plan still runs after it."""
+    import subprocess
+    import sys
+    code = ("import gc; from planner.service.work import init_worker; init_worker(); n = gc.get_freeze_count(); "
+            "import bench_timing; from planner.job import parse_job; from planner.pipeline import plan; "
+            "plan(parse_job(bench_timing.grid_job(20))); print(n)")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "experiments")]))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert int(out.stdout.split()[-1]) > 10_000          # numpy, pydantic, ruckig... (about 10^5 objects)
