@@ -252,6 +252,7 @@ def _chromium() -> str | None:
     return None
 
 
+@pytest.mark.slow      # a browser, ~15 s each on the CI machine: the slow step runs it (with test_web.py)
 @pytest.mark.skipif(_chromium() is not None and os.environ.get("SIXR_REQUIRE_BROWSER") != "1", reason=str(_chromium()))
 @pytest.mark.parametrize("token", [None, TOKEN])
 def test_the_page_runs_under_its_csp(tmp_path, token):

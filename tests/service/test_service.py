@@ -238,6 +238,7 @@ def _many_clients_at_once(base: str, n_sync: int = 24, n_async: int = 6) -> None
     asyncio.run(run())
 
 
+@pytest.mark.slow      # a real uvicorn process and its workers: ~12-25 s, in the slow step
 def test_real_uvicorn_process(tmp_path):
     import httpx
     with serve(tmp_path / "d") as srv:
@@ -252,6 +253,7 @@ def test_real_uvicorn_process(tmp_path):
     assert _gone(workers, 10), "a graceful stop leaves no worker behind"
 
 
+@pytest.mark.slow      # many clients' plans: ~12-24 s, in the slow step
 def test_many_clients_every_job_accounted_for(tmp_path, make_client):
     c = make_client(tmp_path / "d", workers=2, queue_limit=64)
     small = {"robot": "lai6r", "tool": {"length_mm": 10}, "waypoints": JOB["waypoints"][:3]}
