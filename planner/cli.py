@@ -2,6 +2,15 @@
 
 Heavy imports (numpy, the kinematics) happen inside the commands, so ``sixr --help`` is
 instant.
+
+pydantic's plugins are off in a ``sixr`` command: :func:`main` sets ``PYDANTIC_DISABLE_PLUGINS
+= __all__`` (pydantic's documented switch, https://docs.pydantic.dev/latest/concepts/plugins/
+"Disabling Plugins") before the job model is built, since looking the plugins up reads the
+metadata of every installed package (7-60 ms of a cold ``sixr plan``, more in a large
+environment) and the command uses none. A user who relies on a pydantic plugin (e.g. logfire's)
+in ``sixr`` sets ``SIXR_PYDANTIC_PLUGINS=1``; a ``PYDANTIC_DISABLE_PLUGINS`` already set is left
+as it is. The setting is this process's (and its helpers', which inherit it), never the
+library's: ``import planner`` changes nothing.
 """
 
 from __future__ import annotations
@@ -9,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
 from . import registry
@@ -534,7 +544,19 @@ backup: sixr serve --data DIR --backup OUT copies the job store (SQLite's online
     return p
 
 
+#: set to ``1``, keeps pydantic's plugins on in a ``sixr`` command (module docstring)
+KEEP_PYDANTIC_PLUGINS = "SIXR_PYDANTIC_PLUGINS"
+
+
+def _pydantic_plugins_off() -> None:
+    """``PYDANTIC_DISABLE_PLUGINS = __all__`` unless the user set it or asked to keep the plugins
+    (:data:`KEEP_PYDANTIC_PLUGINS`); pydantic reads it whenever it builds a validator."""
+    if os.environ.get(KEEP_PYDANTIC_PLUGINS) != "1":
+        os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+
+
 def main(argv: list[str] | None = None) -> int:
+    _pydantic_plugins_off()
     args = build_parser().parse_args(argv)
     for name in ("joints_deg", "xyz_mm", "noa", "rpy_deg", "quat", "q_ref_deg", "home_tcp_mm"):
         vals = getattr(args, name, None)
