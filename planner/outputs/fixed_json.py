@@ -5,7 +5,8 @@ trajectory sample, 81 numbers a sample, 10^3 to 10^4 samples a plan. Built as di
 :func:`json.dumps`, every float goes through ``repr`` one at a time in Python (~0.5-1 us a
 number), which would be most of the writer's time. Here a message's shape is written once as a
 JSON skeleton whose numbers are placeholders (:func:`slots`), and a block of M messages is
-rendered at once into an (M, L) byte matrix by numpy: ~3.5x faster than ``json.dumps`` of the
+rendered at once into an (M, L) byte matrix by numpy, every column of the block in one pass and
+four digits per table look-up: ~3.5x faster than ``json.dumps`` of the
 same ``/tf`` messages (58 numbers each, 1024 at a time: ~26 against ~95 us a message on a
 shared 2-core x86-64, CPython 3.11, numpy 2.4). ``experiments/bench_mcap.py`` times the whole
 writer built on it against Foxglove's SDK, which would drop JSON for protobuf.
@@ -51,12 +52,36 @@ class Layout:
 
     def render(self, values: np.ndarray) -> np.ndarray:
         """``values`` (M, K): one row per message; integer columns hold whole numbers. Returns
-        the (M, L) uint8 matrix of the messages' bytes."""
-        M = values.shape[0]
+        the (M, L) uint8 matrix of the messages' bytes.
+
+        Every fixed-point column of the block is rendered in one pass over the (M, columns)
+        matrix (:func:`fixed_fields`), the integer columns in another (:func:`int_fields`), not
+        one numpy pass per column: the same bytes as :func:`fixed_field` / :func:`int_field`
+        column by column (:meth:`render_by_column`, the reference the tests hold it to), in
+        about a tenth of the numpy calls (a ``/tf`` message has 56 number columns)."""
+        if values.shape[0] == 0:
+            return self.render_by_column(values)
+        kinds: dict[int, str] = {}
+        for kind, k in self.slots:              # a column's first slot says its kind, as by column
+            kinds.setdefault(k, kind)
+        cols = {}
+        for kind, fields in (("f", fixed_fields), ("i", int_fields)):
+            ks = sorted(k for k, kd in kinds.items() if kd == kind)
+            if ks:
+                cols.update(zip(ks, fields(values[:, ks])))
+        return self._assemble(values.shape[0], cols)
+
+    def render_by_column(self, values: np.ndarray) -> np.ndarray:
+        """:meth:`render` one column at a time (:func:`fixed_field`, :func:`int_field`): the
+        reference of the one-pass rendering, the same bytes."""
         cols = {}
         for kind, k in self.slots:
             if k not in cols:
                 cols[k] = int_field(values[:, k]) if kind == "i" else fixed_field(values[:, k])
+        return self._assemble(values.shape[0], cols)
+
+    def _assemble(self, M: int, cols: dict) -> np.ndarray:
+        """The literals and the slots' column texts (``cols``: column -> (M, W) uint8) side by side."""
         L = sum(len(a) for a in self.literals) + sum(cols[k].shape[1] for _, k in self.slots)
         out = np.empty((M, L), dtype=np.uint8)
         pos = 0
@@ -73,20 +98,21 @@ class Layout:
 _SPACE, _MINUS, _DOT, _ZERO = (ord(c) for c in " -.0")
 
 
-_LUT3 = np.array([list(f"{i:03d}".encode()) for i in range(1000)], dtype=np.uint8)
+#: the four ASCII digits of 0000 .. 9999, each as the uint32 whose bytes they are (native order)
+_LUT4 = np.array([list(f"{i:04d}".encode()) for i in range(10_000)], dtype=np.uint8).view(np.uint32).ravel()
 
 
 def _digits(v: np.ndarray, width: int) -> np.ndarray:
     """Decimal digits (ASCII) of non-negative int64 ``v`` (N,), ``width`` columns, zero-padded
-    (three digits at a time through a table; scalar divisors, which numpy divides fast)."""
-    out = np.empty((len(v), width), dtype=np.uint8)
-    pos, div = width, 1
-    while pos > 0:
-        n = min(3, pos)
-        g = (v // div) % 1000 if div > 1 else v % 1000
-        out[:, pos - n:pos] = _LUT3[g][:, 3 - n:]
-        pos, div = pos - n, div * 1000
-    return out
+    (the last ``width`` digits). Four digits at a time through a table of uint32 words, written
+    as words (scalar divisors, which numpy divides fast): a 15-digit fraction is 4 gathers."""
+    G = -(-width // 4)
+    words = np.empty((len(v), G), dtype=np.uint32)
+    div = 1
+    for j in range(G - 1, -1, -1):
+        words[:, j] = _LUT4[(v // div) % 10_000 if div > 1 else v % 10_000]
+        div *= 10_000
+    return words.view(np.uint8).reshape(len(v), 4 * G)[:, 4 * G - width:]
 
 
 def _int_part(v: np.ndarray, neg: np.ndarray) -> np.ndarray:
@@ -129,3 +155,50 @@ def fixed_field(x: np.ndarray, frac: int = FRACTION_DIGITS) -> np.ndarray:
     out[:, head.shape[1]] = _DOT
     out[:, head.shape[1] + 1:] = _digits(f, frac)
     return out
+
+
+def _widths(ip: np.ndarray) -> list[int]:
+    """Each column's integer-part width as :func:`_int_part` takes it for that column alone:
+    the digits of its largest value, at least 1."""
+    return [max(1, len(str(int(m)))) for m in ip.max(axis=0)]
+
+
+def _columns(text: np.ndarray, widths: list[int], tail: int) -> list[np.ndarray]:
+    """Column ``k`` of ``text`` (M, K, W + 1 + tail): the integer parts are right-aligned in a
+    field as wide as the widest column's, so column ``k``'s own text is its last
+    ``widths[k] + 1 + tail`` characters (its sign or a space, then its digits)."""
+    W = text.shape[2] - 1 - tail
+    return [text[:, k, W - w:] for k, w in enumerate(widths)]
+
+
+def int_fields(x: np.ndarray) -> list[np.ndarray]:
+    """:func:`int_field` of every column of ``x`` (M, K) (M >= 1) in one pass: a list of K
+    (M, W_k) uint8 matrices, each the bytes :func:`int_field` gives for that column."""
+    v = np.rint(x).astype(np.int64)
+    a = np.abs(v)
+    M, K = a.shape
+    text = _int_part(a.ravel(), (v < 0).ravel()).reshape(M, K, -1)
+    return _columns(text, _widths(a), 0)
+
+
+def fixed_fields(x: np.ndarray, frac: int = FRACTION_DIGITS) -> list[np.ndarray]:
+    """:func:`fixed_field` of every column of ``x`` (M, K) (M >= 1) in one pass: a list of K
+    (M, W_k) uint8 matrices, each the bytes :func:`fixed_field` gives for that column (the same
+    arithmetic, element by element; each column's integer part as wide as its own widest)."""
+    a = np.abs(x)
+    if not a.max() < 2.0 ** 53:
+        raise ValueError("write_mcap: a value is too large (or not finite) for the fixed-point text")
+    ip = np.floor(a)
+    f = np.rint((a - ip) * 10.0 ** frac).astype(np.int64)
+    carry = f >= 10 ** frac
+    f[carry] = 0
+    ip = ip.astype(np.int64) + carry
+    neg = (x < 0) & ((ip > 0) | (f > 0))          # no "-0.000..."
+    M, K = x.shape
+    head = _int_part(ip.ravel(), neg.ravel())
+    Wh = head.shape[1]
+    text = np.empty((M * K, Wh + 1 + frac), dtype=np.uint8)
+    text[:, :Wh] = head
+    text[:, Wh] = _DOT
+    text[:, Wh + 1:] = _digits(f.ravel(), frac)
+    return _columns(text.reshape(M, K, -1), _widths(ip), 1 + frac)
