@@ -52,10 +52,26 @@ def versions() -> dict:
     out: dict[str, str | None] = {}
     for pkg in ("sixr-planner", "numpy", "scipy", "ruckig", "toppra", "casadi", "pin", "mcap", "pydantic"):
         try:
-            out[pkg] = metadata.version(pkg)
+            out[pkg] = _version(metadata.distribution(pkg))
         except metadata.PackageNotFoundError:
             out[pkg] = None
     return out
+
+
+def _version(dist) -> str:
+    """``dist.version`` without the email parser that importlib.metadata runs over the whole
+    METADATA file (a package's long description included: most of the 20 ms of ``versions``):
+    the ``Version:`` line of its header (the core metadata's header ends at the first empty
+    line), else ``dist.version`` itself. The same text: tests/outputs/test_export_versions.py
+    holds it to ``importlib.metadata.version`` for every installed distribution."""
+    text = dist.read_text("METADATA") or dist.read_text("PKG-INFO")
+    if text:
+        for line in text.splitlines():
+            if not line.strip():
+                break
+            if line[:8].lower() == "version:":
+                return line[8:].strip()
+    return dist.version
 
 
 def move_clearances(plan) -> dict:

@@ -99,7 +99,7 @@ _SPACE, _MINUS, _DOT, _ZERO = (ord(c) for c in " -.0")
 
 
 #: the four ASCII digits of 0000 .. 9999, each as the uint32 whose bytes they are (native order)
-_LUT4 = np.array([list(f"{i:04d}".encode()) for i in range(10_000)], dtype=np.uint8).view(np.uint32).ravel()
+_LUT4 = (np.arange(10_000)[:, None] // np.array([1000, 100, 10, 1]) % 10 + ord("0")).astype(np.uint8).view(np.uint32).ravel()
 
 
 def _digits(v: np.ndarray, width: int) -> np.ndarray:
