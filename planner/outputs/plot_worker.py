@@ -22,10 +22,10 @@ when a second core is free (:func:`second_core_free`): on a busy machine the hel
 from __future__ import annotations
 
 import os
-import pickle
 import subprocess
 import sys
-import tempfile
+
+# pickle and tempfile are imported where a plot is handed over (not before the helper starts)
 
 
 def second_core_free() -> bool:
@@ -68,6 +68,8 @@ class PlotWorker:
         if not self.ready():
             raise RuntimeError("plot worker: not running or already used")
         assert self.proc is not None and self.proc.stdin is not None
+        import pickle
+        import tempfile
         fd, self._req = tempfile.mkstemp(prefix=".sixr-plot.", suffix=".pkl")
         with os.fdopen(fd, "wb") as f:
             pickle.dump((data, str(png_path)), f, protocol=pickle.HIGHEST_PROTOCOL)
@@ -113,15 +115,18 @@ class PlotWorker:
 
 def main() -> int:
     """The helper: import the drawing, read one request path from stdin, draw, answer ``ok``."""
+    import pickle
+
     from . import plots
     plots.warm()
+    panels = plots.joints_panels()      # the figure needs no data: built while the plan is made
     line = sys.stdin.readline().strip()
     if not line:                # closed without a request
         return 0
     try:
         with open(line, "rb") as f:
             data, png_path = pickle.load(f)
-        plots.draw_joints(data, png_path)
+        plots.draw_joints(data, png_path, panels)
     except Exception as exc:    # reported to the parent, which fails the output set
         print(f"{type(exc).__name__}: {exc}", flush=True)
         return 1

@@ -97,11 +97,19 @@ def joints_png(plan, path) -> None:
     draw_joints(joints_data(plan), path)
 
 
-def draw_joints(d: dict, path) -> None:
-    """The joint plot of :func:`joints_data`'s ``d`` as a PNG at ``path`` (:func:`joints_png`)."""
-    t = d["t"]
+def joints_panels():
+    """The joint plot's figure and its three empty panels (angles, velocities, TCP speed): the
+    part of :func:`draw_joints` that needs no data, which the plot worker builds while it waits
+    for the plan (:mod:`planner.outputs.plot_worker`; the same figure either way)."""
     fig = _figure(figsize=(11, 9))
-    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2])
+    return fig, tuple(fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2]))
+
+
+def draw_joints(d: dict, path, panels=None) -> None:
+    """The joint plot of :func:`joints_data`'s ``d`` as a PNG at ``path`` (:func:`joints_png`),
+    on ``panels`` (a fresh :func:`joints_panels`, used once) or on new ones."""
+    t = d["t"]
+    fig, (ax1, ax2, ax3) = panels if panels is not None else joints_panels()
     for j, name in enumerate(d["joint_names"]):
         ax1.plot(t, d["q_deg"][:, j], lw=1.4, label=name)
         ax2.plot(t, d["qd_deg_s"][:, j], lw=1.2, label=name)
