@@ -6,7 +6,6 @@ Pure text/bytes builders plus writers through :mod:`planner.atomic` (nothing hal
 
 from __future__ import annotations
 
-import io
 import json
 import math
 from functools import lru_cache
@@ -39,10 +38,16 @@ def trajectory_csv(robot, traj) -> str:
     T = kinematics.fk(robot, traj.q)
     data = np.column_stack([traj.t, np.degrees(traj.q), np.degrees(traj.qd), T[:, :3, 3] * 1000.0,
                             tcp_speeds(robot, traj) * 1000.0, matrix_to_quat(T[:, :3, :3])])
-    buf = io.StringIO()
-    buf.write(",".join(CSV_HEADER) + "\n")
-    np.savetxt(buf, data, delimiter=",", fmt="%.10g")
-    return buf.getvalue()
+    return ",".join(CSV_HEADER) + "\n" + csv_rows(data)
+
+
+def csv_rows(data: np.ndarray) -> str:
+    """The rows of ``data`` (N, K) as ``%.10g`` numbers, comma-separated, one line each: the text
+    ``np.savetxt(..., delimiter=",", fmt="%.10g")`` writes, in one ``%`` over every number (not
+    one per row: a quarter less time; tests/outputs/test_export_csv.py compares the two)."""
+    if data.size == 0:
+        return ""
+    return ((",".join(["%.10g"] * data.shape[1]) + "\n") * data.shape[0]) % tuple(data.ravel().tolist())
 
 
 @lru_cache(maxsize=1)
