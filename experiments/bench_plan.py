@@ -14,8 +14,14 @@
    tracemalloc peak (in another fresh process, since tracing slows the plan). The same-run
    yardstick: batched forward kinematics (``kinematics.fk``, plain numpy) of as many poses.
 
-Run: ``python experiments/bench_plan.py [--quick]`` (``--quick``: 10 / 100 / 200 waypoints, one
-repetition, for the tests).
+Byte code: the cold processes run with Python's byte code cache on (a private
+``PYTHONPYCACHEPREFIX`` folder, filled by one untimed run first), as an installed ``sixr`` runs;
+an environment with ``PYTHONDONTWRITEBYTECODE`` set (this machine's) would otherwise compile every
+module of the project from source in every process (~0.15-0.2 s of a cold ``sixr plan``). The
+``sixr plan`` row is also timed as the environment is (``--bytecode as-is`` times only that way).
+
+Run: ``python experiments/bench_plan.py [--quick] [--bytecode cached|as-is]`` (``--quick``: 10 /
+100 / 200 waypoints, one repetition, for the tests).
 """
 
 from __future__ import annotations
@@ -38,7 +44,10 @@ PAPER = ROOT / "jobs" / "paper_box.toml"
 CPU = {}     # command label -> best CPU seconds (user + system, the process and what it waited for)
 
 
-def cold(args: list[str], reps: int = 3, label: str | None = None) -> float:
+ENV: dict | None = None     # the cold processes' environment (None: this process's; see main)
+
+
+def cold(args: list[str], reps: int = 3, label: str | None = None, env: dict | None = None) -> float:
     """Best wall time of ``reps`` runs of ``args``; the best CPU time goes to ``CPU[label]``. On a
     machine shared with other work the CPU time is the steadier figure (it does not count waiting
     for a core), the wall time the one a user sees (it counts a second core's help)."""
@@ -47,7 +56,7 @@ def cold(args: list[str], reps: int = 3, label: str | None = None) -> float:
     for _ in range(reps):
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        res = subprocess.run(args, capture_output=True, text=True)
+        res = subprocess.run(args, capture_output=True, text=True, env=env if env is not None else ENV)
         best = min(best, time.perf_counter() - t0)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         best_cpu = min(best_cpu, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
@@ -74,11 +83,27 @@ def phases_child(job_path: str, out: str) -> None:
     """One cold ``sixr plan JOB --out OUT`` (planner.cli.main), phase by phase; prints JSON."""
     t_start = time.perf_counter()
     ph: dict = {}
+    t = t_start
+
+    def lap(name: str) -> None:
+        nonlocal t
+        now = time.perf_counter()
+        ph[name], t = now - t, now
     import planner.cli as cli
+    if hasattr(cli, "_pydantic_plugins_off"):
+        cli._pydantic_plugins_off()                 # what cli.main does first
+    lap("imports: planner.cli")
+    import numpy  # noqa: F401
+    lap("imports: numpy")
+    import pydantic  # noqa: F401
+    from pydantic import BaseModel  # noqa: F401
+    lap("imports: pydantic")
+    import planner.job  # noqa: F401
+    lap("imports: planner.job (its models built)")
     import planner.model  # noqa: F401  (what cmd_plan imports on entry)
     import planner.outputs.files as files
     import planner.pipeline as pipeline
-    ph["imports (cli, pipeline, job model)"] = time.perf_counter() - t_start
+    lap("imports: the rest (pipeline, kinematics, robots)")
     import kinematics
     from planner.selection import candidates
     sub: dict = {}
@@ -176,7 +201,7 @@ def scale_child(n: int, reps: int, trace: bool) -> None:
 
 
 def child(args: list[str]) -> dict:
-    res = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True)
+    res = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True, env=ENV)
     if res.returncode != 0:
         raise SystemExit(f"bench_plan.py {' '.join(args)} failed: {res.stderr}")
     return json.loads(res.stdout.strip().splitlines()[-1])
@@ -189,6 +214,9 @@ def main(argv=None) -> int:
     ap.add_argument("--scale-child", type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument("--reps", type=int, default=3, help=argparse.SUPPRESS)
     ap.add_argument("--trace", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--bytecode", choices=("cached", "as-is"), default="cached",
+                    help="cold processes with a byte code cache (default, as an installed sixr runs) or in this "
+                         "environment as it is (PYTHONDONTWRITEBYTECODE kept)")
     a = ap.parse_args(argv)
     if a.phases_child:
         phases_child(*a.phases_child)
@@ -197,12 +225,27 @@ def main(argv=None) -> int:
         scale_child(a.scale_child, a.reps, a.trace)
         return 0
     import numpy as np
+    global ENV
     py = sys.executable
     reps = 2 if a.quick else 5
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}, numpy {np.__version__}; "
           f"every time is the best of {reps} in this run")
+    as_is = dict(os.environ)
+    pycache = tempfile.TemporaryDirectory(prefix="bench-plan-pyc.")
+    if a.bytecode == "cached":
+        ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        ENV["PYTHONPYCACHEPREFIX"] = pycache.name
+        with tempfile.TemporaryDirectory() as d:          # fill the cache: one untimed run
+            subprocess.run([py, "-m", "planner.cli", "plan", str(PAPER), "--out", f"{d}/o"], env=ENV, capture_output=True)
+            subprocess.run([py, "-c", "import planner.outputs.plot_worker, planner.outputs.plots; "
+                            "planner.outputs.plots.warm()"], env=ENV, capture_output=True)
+    print("byte code: " + ("cached (a private PYTHONPYCACHEPREFIX, filled first)" if a.bytecode == "cached" else
+                           "as this environment has it") +
+          (f"; PYTHONDONTWRITEBYTECODE is set here: every process compiles the project's modules" if
+           os.environ.get("PYTHONDONTWRITEBYTECODE") else ""))
     L = ("python -c pass (baseline)", "python -c 'import numpy'", "sixr --help", "sixr plan paper_box (all outputs)",
-         "  PNG by the plot worker (forced)", "  PNG drawn in-process (forced)")
+         "  PNG by the plot worker (forced)", "  PNG drawn in-process (forced)",
+         "  no byte code cache (env as is)")
     base = cold([py, "-c", "pass"], reps, L[0])
     npy = cold([py, "-c", "import numpy"], reps, L[1])
     helpt = cold([py, "-m", "planner.cli", "--help"], reps, L[2])
@@ -210,6 +253,9 @@ def main(argv=None) -> int:
     rows = [(L[0], base), (L[1], npy), (L[2], helpt)]
     with tempfile.TemporaryDirectory() as d:
         rows.append((L[3], cold([py, "-m", "planner.cli", "plan", str(PAPER), "--out", f"{d}/o"], reps, L[3])))
+        if a.bytecode == "cached" and as_is.get("PYTHONDONTWRITEBYTECODE"):
+            rows.append((L[6], cold([py, "-m", "planner.cli", "plan", str(PAPER), "--out", f"{d}/n"], reps, L[6],
+                                    env=as_is)))
         if importlib.util.find_spec("planner.outputs.plot_worker") is not None:
             from planner.outputs.plot_worker import second_core_free
             print(f"(the plot worker: {'used' if second_core_free() else 'not used'} by sixr plan at this load, "
@@ -245,6 +291,7 @@ def main(argv=None) -> int:
         print(f"grid {n:<13} {r['s']:>8.3f} {per * 1e3:>7.2f} {per / per10:>8.2f}x {s['select']:>7.3f} {s['timing']:>7.3f} "
               f"{s['program']:>8.3f} {r['samples']:>8} {r['rss_over_start_mb']:>8.0f} {tr['tracemalloc_peak_mb']:>9.0f} "
               f"{r['fk_s']:>8.4f} {r['s'] / r['fk_s']:>6.0f}x")
+    pycache.cleanup()
     print("\ntargets (issue 17): cold `sixr plan` of the paper job <= 0.35 s with every output; plan() of 10,000 "
           "waypoints <= 0.8 s and <= 100 MB")
     return 0
