@@ -1,0 +1,24 @@
+"""A cold `sixr plan` of the paper job (point-to-point moves, no cell) imports none of the heavy
+libraries it does not use: toppra, casadi, pinocchio, coal, scipy (issue 17's cold start)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "experiments" / "jobs" / "paper_box.toml"
+HEAVY = ("toppra", "casadi", "pinocchio", "coal", "hppfcl", "scipy")
+
+
+def test_a_ptp_plan_imports_no_heavy_library(tmp_path):
+    code = ("import contextlib, io, json, sys\n"
+            "from planner.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    rc = main(['plan', {str(PAPER)!r}, '--out', {str(tmp_path / 'o')!r}])\n"
+            f"print(json.dumps([rc, sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r})]))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    rc, heavy = json.loads(res.stdout.strip().splitlines()[-1])
+    assert rc == 0 and heavy == []
+    assert (tmp_path / "o" / "joints.png").exists() and (tmp_path / "o" / "trajectory.mcap").exists()
