@@ -212,15 +212,15 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
                        start_time_ns=p.created_ns, tcp_lines=programmed_lines(p.trajectory),
                        cell=None if p.selection.cell is None else cell_shapes(p.selection.cell))
             lap("trajectory.mcap")
-        if by_worker:
+        (tmp / "plan.json").write_text(export.plan_json(p))
+        lap("plan.json")
+        if by_worker:           # last: every other file is written while the helper draws
             plotter.wait()
             lap("joints.png (waited for)")
         elif png:
             from .plots import joints_png
             joints_png(p, tmp / "joints.png")
             lap("joints.png")
-        (tmp / "plan.json").write_text(export.plan_json(p))
-        lap("plan.json")
         done = _commit(tmp, out, durable)
         lap("commit")
         return done
