@@ -20,8 +20,9 @@ an environment with ``PYTHONDONTWRITEBYTECODE`` set (this machine's) would other
 module of the project from source in every process (~0.15-0.2 s of a cold ``sixr plan``). The
 ``sixr plan`` row is also timed as the environment is (``--bytecode as-is`` times only that way).
 
-Run: ``python experiments/bench_plan.py [--quick] [--bytecode cached|as-is]`` (``--quick``: 10 /
-100 / 200 waypoints, one repetition, for the tests).
+Run: ``python experiments/bench_plan.py [--quick] [--bytecode cached|as-is] [--cold-reps N] [--no-scale]``
+(``--quick``: 10 / 100 / 200 waypoints, one repetition, for the tests; ``--cold-reps``: best of N
+cold runs; ``--no-scale``: the cold rows only).
 """
 
 from __future__ import annotations
@@ -214,6 +215,9 @@ def main(argv=None) -> int:
     ap.add_argument("--scale-child", type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument("--reps", type=int, default=3, help=argparse.SUPPRESS)
     ap.add_argument("--trace", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--cold-reps", type=int, default=None,
+                    help="repetitions of each cold process and of the phase-by-phase run (default 5, --quick 2)")
+    ap.add_argument("--no-scale", action="store_true", help="leave out the in-process plan() rows (the cold ones only)")
     ap.add_argument("--bytecode", choices=("cached", "as-is"), default="cached",
                     help="cold processes with a byte code cache (default, as an installed sixr runs) or in this "
                          "environment as it is (PYTHONDONTWRITEBYTECODE kept)")
@@ -227,7 +231,7 @@ def main(argv=None) -> int:
     import numpy as np
     global ENV
     py = sys.executable
-    reps = 2 if a.quick else 5
+    reps = a.cold_reps or (2 if a.quick else 5)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, CPython {platform.python_version()}, numpy {np.__version__}; "
           f"every time is the best of {reps} in this run")
     as_is = dict(os.environ)
@@ -273,14 +277,17 @@ def main(argv=None) -> int:
         print(f"{label:<34} {t:>8.3f} {t / base:>9.1f}x {t / npy:>8.2f}x {c:>8.3f} {c / cb:>9.1f}x {c / cn:>8.2f}x")
 
     ph = min(runs, key=lambda r: r["in-process total"])
-    print(f"\n`sixr plan paper_box` phase by phase (the fastest of {reps} cold runs; after the interpreter's start):")
-    print(f"{'phase':<42} {'ms':>8} {'vs python':>10}")
+    each = {k: min(r.get(k, float("inf")) for r in runs) for k in ph}
+    print(f"\n`sixr plan paper_box` phase by phase (the fastest of {reps} cold runs, and each phase's best over them; "
+          f"after the interpreter's start):")
+    print(f"{'phase':<50} {'ms':>8} {'vs python':>10} {'best ms':>8} {'vs python':>10}")
     for k, v in ph.items():
-        print(f"{k:<42} {v * 1e3:>8.1f} {v / base:>9.2f}x")
+        print(f"{k:<50} {v * 1e3:>8.1f} {v / base:>9.2f}x {each[k] * 1e3:>8.1f} {each[k] / base:>9.2f}x")
 
-    sizes = (10, 100, 200) if a.quick else (10, 100, 1000, 10000)
-    print(f"\n{'in-process plan()':<18} {'s':>8} {'ms/wp':>7} {'vs 10 wp':>9} {'select':>7} {'timing':>7} {'program':>8} "
-          f"{'samples':>8} {'RSS+ MB':>8} {'trace MB':>9} {'FK n s':>8} {'vs FK':>7}")
+    sizes = () if a.no_scale else (10, 100, 200) if a.quick else (10, 100, 1000, 10000)
+    if sizes:
+        print(f"\n{'in-process plan()':<18} {'s':>8} {'ms/wp':>7} {'vs 10 wp':>9} {'select':>7} {'timing':>7} {'program':>8} "
+              f"{'samples':>8} {'RSS+ MB':>8} {'trace MB':>9} {'FK n s':>8} {'vs FK':>7}")
     per10 = None
     for n in sizes:
         r = child(["--scale-child", str(n), "--reps", str(1 if a.quick or n >= 10000 else 3)])
