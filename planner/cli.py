@@ -214,17 +214,28 @@ PROGRESS_MIN_WAYPOINTS = 500
 
 
 def cmd_plan(args) -> int:
+    import gc
     import time
 
-    from .outputs.plot_worker import PlotWorker, second_core_free
-    t0 = time.perf_counter()
-    # first: a helper that imports matplotlib while this process plans, when a core is free for it
-    plotter = PlotWorker() if second_core_free() else None
+    # No cyclic garbage collection during the command (restored after it, for in-process
+    # callers): the imports alone set off 230 collections, 180-225 ms CPU of a cold plan of the
+    # paper job, and the planner leaves almost nothing cyclic behind (574 objects after a
+    # 10,000-waypoint plan, the same peak RSS with and without the collector: measured)
+    was_enabled = gc.isenabled()
+    gc.disable()
     try:
-        return _plan_with(args, plotter, t0)
+        from .outputs.plot_worker import PlotWorker, second_core_free
+        t0 = time.perf_counter()
+        # first: a helper that imports matplotlib while this process plans, when a core is free for it
+        plotter = PlotWorker() if second_core_free() else None
+        try:
+            return _plan_with(args, plotter, t0)
+        finally:
+            if plotter is not None:
+                plotter.close()
     finally:
-        if plotter is not None:
-            plotter.close()
+        if was_enabled:
+            gc.enable()
 
 
 def _plan_with(args, plotter, t0: float) -> int:

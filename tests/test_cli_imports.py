@@ -22,3 +22,29 @@ def test_a_ptp_plan_imports_no_heavy_library(tmp_path):
     rc, heavy = json.loads(res.stdout.strip().splitlines()[-1])
     assert rc == 0 and heavy == []
     assert (tmp_path / "o" / "joints.png").exists() and (tmp_path / "o" / "trajectory.mcap").exists()
+
+
+def test_a_plan_runs_without_the_cyclic_collector_and_gives_it_back(tmp_path):
+    """sixr plan holds cyclic garbage collection off while it runs (none of the collections its
+    imports would set off), and an in-process caller gets the collector back as it was."""
+    code = ("import contextlib, gc, io, json\n"
+            "import planner.pipeline as P\n"
+            "seen = []\n"
+            "orig = P.plan\n"
+            "def spy(*a, **k):\n"
+            "    seen.append(gc.isenabled())\n"
+            "    return orig(*a, **k)\n"
+            "P.plan = spy\n"
+            "from planner.cli import main\n"
+            "after = []\n"
+            "for before in (True, False):\n"
+            "    (gc.enable if before else gc.disable)()\n"
+            "    with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"        rc = main(['plan', {str(PAPER)!r}, '--out', {str(tmp_path / 'o')!r}])\n"
+            "    after.append([rc, gc.isenabled()])\n"
+            "print(json.dumps([seen, after]))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    seen, after = json.loads(res.stdout.strip().splitlines()[-1])
+    assert seen == [False, False]
+    assert after == [[0, True], [0, False]]

@@ -114,7 +114,11 @@ class PlotWorker:
 
 
 def main() -> int:
-    """The helper: import the drawing, read one request path from stdin, draw, answer ``ok``."""
+    """The helper: import the drawing, read one request path from stdin, draw, answer ``ok``.
+    Without cyclic garbage collection: a process that lives for one drawing (matplotlib's import
+    alone sets off a hundred collections)."""
+    import gc
+    gc.disable()
     import pickle
 
     from . import plots
