@@ -12,7 +12,6 @@ D-H joint variable ``theta - theta_offset = M q`` (``M`` = ``chain.joint_map``);
 from __future__ import annotations
 
 import math
-from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -20,6 +19,14 @@ from .chain import Chain
 from .fk import chain_of
 from .tolerances import MIN_SEGMENT_M
 from .transforms import matrix_to_rpy
+
+
+def _xml_escape(text: str, quote: bool = False) -> str:
+    """``xml.sax.saxutils.escape(text)`` (``&``, ``<``, ``>``; with ``quote`` also ``"``), without
+    its import: xml.sax.saxutils imports urllib.request, http.client and ssl, 20-37 ms of every
+    cold plan that writes an MCAP log (tested against it)."""
+    text = text.replace("&", "&amp;").replace(">", "&gt;").replace("<", "&lt;")
+    return text.replace('"', "&quot;") if quote else text
 
 
 def _rz(t: float) -> np.ndarray:
@@ -223,7 +230,7 @@ def _collision_elements(link: str, shapes: list, origin) -> list[str]:
             geoms = [(T, f'<box size="{dims[0]:.12g} {dims[1]:.12g} {dims[2]:.12g}"/>')]
         elif kind == "mesh":
             s = f"{dims[0]:.12g}"
-            geoms = [(T, f'<mesh filename="{escape(str(mesh), {chr(34): "&quot;"})}" scale="{s} {s} {s}"/>')]
+            geoms = [(T, f'<mesh filename="{_xml_escape(str(mesh), quote=True)}" scale="{s} {s} {s}"/>')]
         else:
             raise ValueError(f"collision shape {k} of {link}: unknown kind {kind!r} (known: {', '.join(COLLISION_KINDS)})")
         for j, (Tg, g) in enumerate(geoms):
@@ -258,7 +265,7 @@ def urdf(robot, *, name: str | None = None, collision: list | None = None) -> st
     robot_name = name or chain.name
     placements, T_last_tcp = joint_placements(chain)
     inertia = getattr(robot, "inertia", None)
-    lines = ['<?xml version="1.0"?>', f'<robot name="{escape(robot_name)}">']
+    lines = ['<?xml version="1.0"?>', f'<robot name="{_xml_escape(robot_name)}">']
     if not chain.is_diagonal_map:
         lines.append("  <!-- coupled joints: joint values below are D-H variables (joint_map q), not controller values -->")
     for mat, rgba in VISUAL_COLOURS.items():

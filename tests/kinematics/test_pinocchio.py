@@ -155,3 +155,22 @@ def test_urdf_visual_cylinders_join_the_link_origins(name):
             np.testing.assert_allclose(world[-1][1], o_next, rtol=0, atol=1e-9, err_msg=link)
             for a, b in zip(world, world[1:]):
                 np.testing.assert_allclose(a[1], b[0], rtol=0, atol=1e-9, err_msg=link)
+
+
+def test_urdf_escape_equals_saxutils_and_imports_no_ssl():
+    """The URDF's escape is xml.sax.saxutils.escape's (with the quote entity where the URDF asks
+    it), and the module no longer imports xml.sax (its urllib/http/ssl import chain)."""
+    import random
+    import subprocess
+    import sys
+    from xml.sax.saxutils import escape
+
+    from kinematics.pinocchio_model import _xml_escape
+    rng = random.Random(4)
+    for _ in range(2000):
+        s = "".join(rng.choice('ab&<>"\' ;#x&amp;') for _ in range(rng.randint(0, 12)))
+        assert _xml_escape(s) == escape(s)
+        assert _xml_escape(s, quote=True) == escape(s, {'"': "&quot;"})
+    code = "import sys, kinematics.pinocchio_model; print(sorted(m for m in ('ssl', 'xml.sax', 'http.client') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
