@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import KinematicsError
 from ..joint_map import joint_map_of
+from ..tolerances import ORTHONORMAL_TOL
 from ..transforms import as_float_array, check_rotations
 
 
@@ -53,6 +54,52 @@ def chunk_inputs(Tf: np.ndarray, theta_ref: np.ndarray, start: int, chunk: int, 
     sl = slice(start, min(Tf.shape[0], start + chunk))
     check_rotations(Tf[sl], start, shape)
     return sl, (theta_ref if theta_ref.shape[1] == 1 else theta_ref[:, sl])
+
+
+def chunk_rows(Tf: np.ndarray, theta_ref: np.ndarray, start: int, chunk: int, shape):
+    """The chunk of poses from ``start`` as batch-last rows: ``(slice, rows, theta_ref of its
+    poses)``, ``rows`` (16, m) with row ``4 i + j`` = ``T[:, i, j]`` (one transposing copy; the
+    solver then reads contiguous rows instead of columns 128 bytes apart), after the check of
+    :func:`chunk_inputs`: :func:`rotations_ok` on the rows, and where it fails
+    :func:`~kinematics.transforms.check_rotations` itself, which names the pose."""
+    stop = min(Tf.shape[0], start + chunk)
+    sl = slice(start, stop)
+    rows = np.empty((16, stop - start))
+    np.copyto(rows, Tf[sl].reshape(stop - start, 16).T)
+    if not rotations_ok(rows):
+        check_rotations(Tf[sl], start, shape)
+    return sl, rows, (theta_ref if theta_ref.shape[1] == 1 else theta_ref[:, sl])
+
+
+def rotations_ok(rows: np.ndarray) -> bool:
+    """The fast path of :func:`~kinematics.transforms.check_rotations` on batch-last rows (16, m)
+    (:func:`chunk_rows`): the same deviations, float for float (column dot products minus 1,
+    their cross products, the determinant minus 1), the same last-row test and tolerance, so it
+    accepts exactly the chunks ``check_rotations`` accepts; three columns at a time."""
+    m = rows.shape[1]
+    if np.any(rows[12:15]) or not np.all(rows[15] == 1.0):
+        return False
+    R = rows[:12].reshape(3, 4, m)                     # R[i, j] = T[:, i, j]; column j = R[:, j]
+    dev = np.empty((7, m))
+    sq = R[:, :3] * R[:, :3]                           # (3 rows i, 3 columns j, m)
+    d = np.add(sq[0], sq[1], out=dev[0:3])
+    d += sq[2]                                         # dot(c_j, c_j), j = 0, 1, 2
+    d -= 1.0
+    pr = R[:, 0:1] * R[:, 1:3]                         # c0 * c1, c0 * c2
+    d = np.add(pr[0], pr[1], out=dev[3:5])
+    d += pr[2]                                         # dot(c0, c1), dot(c0, c2)
+    pr = R[:, 1] * R[:, 2]
+    d = np.add(pr[0], pr[1], out=dev[5])
+    d += pr[2]                                         # dot(c1, c2)
+    # det = (c0 x c1) . c2: (c0[1] c1[2] - c0[2] c1[1]) c2[0] + (c0[2] c1[0] - c0[0] c1[2]) c2[1] + ...
+    cr = R[[1, 2, 0], 0] * R[[2, 0, 1], 1]
+    cr -= R[[2, 0, 1], 0] * R[[1, 2, 0], 1]
+    cr *= R[:, 2]
+    d = np.add(cr[0], cr[1], out=dev[6])
+    d += cr[2]
+    d -= 1.0
+    np.abs(dev, out=dev)
+    return bool(dev.max() <= ORTHONORMAL_TOL)
 
 
 def single_refs(chain, JM, q_ref, joints: tuple[int, ...]) -> tuple[float, ...]:

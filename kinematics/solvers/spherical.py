@@ -57,12 +57,12 @@ import numpy as np
 
 from ..chain import Chain
 from ..errors import ChainError, KinematicsError
-from ..joint_map import JointMap, limit_joint, map_joint, wrap_pm_pi
+from ..joint_map import TWO_PI, JointMap, limit_joint, wrap_pm_pi
 from ..labels import BRANCH_LABELS
 from ..solution import IKSolution, pose_status, pose_status_single
 from ..tolerances import ORTHONORMAL_TOL, REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
 from ..transforms import check_pose_single, invert_transform
-from ._chunks import batch_inputs, chunk_inputs, for_chunks, single_refs, solver_constants
+from ._chunks import batch_inputs, chunk_rows, for_chunks, single_refs, solver_constants
 from .spherical_single import ik_single, ik_single_batched
 
 _PACK_Q = struct.Struct("48d")
@@ -183,6 +183,8 @@ class SphericalWrist:
         qb = np.empty((6, 8, n))
         validb = np.empty((8, n), dtype=bool)
         withinb = np.empty((8, n), dtype=bool)
+        # the chunk solver's views: branch k = 4 elbow + 2 shoulder + wrist as three axes
+        q5, valid4, within4 = qb.reshape(6, 2, 2, 2, n), validb.reshape(2, 2, 2, n), withinb.reshape(2, 2, 2, n)
         sin5b = np.empty((2, 2, n))
         elbowb = np.empty((2, n))
         shoulderb = np.empty(n)
@@ -192,9 +194,9 @@ class SphericalWrist:
         deficit = np.empty(n)
 
         def run(start: int) -> None:
-            sl, tr = chunk_inputs(Tf, theta_ref, start, CHUNK, shape)
-            _solve_chunk(C, JM, Tf[sl], tr, qb[:, :, sl], validb[:, sl], withinb[:, sl], sin5b[:, :, sl],
-                         elbowb[:, sl], shoulderb[sl], wsingb[:, :, sl], ssingb[sl], excess[sl], deficit[sl])
+            sl, rows, tr = chunk_rows(Tf, theta_ref, start, CHUNK, shape)
+            _solve_chunk(C, JM, rows, tr, q5[..., sl], valid4[..., sl], within4[..., sl], sin5b[..., sl],
+                         elbowb[:, sl], shoulderb[sl], wsingb[..., sl], ssingb[sl], excess[sl], deficit[sl])
 
         for_chunks(n, CHUNK, workers, run)
 
@@ -253,16 +255,81 @@ def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:
 SPHERICAL = SphericalWrist()
 
 
-def _solve_chunk(C: IKConstants, JM: JointMap, T, theta_ref, q_out, valid_out, within_out, sin5_out, elbow_out,
+def _sign_rows(sa1: float) -> tuple[slice, slice]:
+    """The rows of a per-arm-branch block (2 elbow x 2 shoulder, m), flattened to (4, m), where
+    ``sin(gamma) = +|sin gamma|`` and where it is ``-|sin gamma|``, each pair in shoulder order.
+    Elbow up <=> sign(sin gamma) * shoulder_sign == -sin(alpha1) (kinematics.labels): for
+    ``sin(alpha1) > 0`` the + rows are (down, left), (up, right) = rows 2, 1, else rows 0, 3."""
+    rows_21, rows_03 = slice(2, 0, -1), slice(0, 4, 3)
+    return (rows_21, rows_03) if sa1 > 0 else (rows_03, rows_21)
+
+
+def _wrap_into(d: np.ndarray, bounds, out: np.ndarray) -> None:
+    """:func:`kinematics.joint_map.map_joint`'s wrap of ``d`` into ``out`` (which may be ``d``):
+    the same arithmetic, each conditional shift applied in place where its condition holds."""
+    if bounds is not None and -3 * math.pi < bounds[0] and bounds[1] <= 3 * math.pi:
+        if out is not d:
+            np.copyto(out, d)
+        if bounds[1] > math.pi:
+            mask = out > math.pi
+            if mask.any():
+                np.subtract(out, TWO_PI, out=out, where=mask)
+        if bounds[0] <= -math.pi:
+            mask = out <= -math.pi
+            if mask.any():
+                np.add(out, TWO_PI, out=out, where=mask)
+    else:
+        t = d - math.pi
+        t *= 1.0 / TWO_PI
+        np.ceil(t, out=t)
+        t *= TWO_PI
+        np.subtract(d, t, out=out)
+
+
+def _limit_into(JM: JointMap, j: int, q: np.ndarray):
+    """:func:`kinematics.joint_map.limit_joint` of ``q`` in place: the inside mask, or None
+    when every value is inside."""
+    kind = JM.kind[j]
+    if kind == 0:
+        return None
+    lo, hi = JM.lo[j], JM.hi[j]
+    if kind == 2:
+        above = q > hi
+        below = q < lo                                # both of the unshifted values, as np.where's
+        if above.any():
+            np.subtract(q, TWO_PI, out=q, where=above)
+        if below.any():
+            np.add(q, TWO_PI, out=q, where=below)
+    elif kind == 3:
+        shifted, ok = limit_joint(JM, j, q)
+        np.copyto(q, shifted)
+        return ok
+    inside = q >= lo
+    inside &= q <= hi
+    return inside
+
+
+def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, within_out, sin5_out, elbow_out,
                  shoulder_out, wsing_out, ssing_out, excess_out, deficit_out) -> None:
-    """The batched solver for one chunk. Batch-last layout: per-pose (n,), per shoulder
-    (2, n), per arm branch (2 elbow, 2 shoulder, n); outputs (6, 8, n) and (8, n)."""
-    n = T.shape[0]
+    """The batched solver for one chunk of ``m`` poses, given as their batch-last rows ``A``
+    (16, m) (row ``4 i + j`` is ``T[:, i, j]``, :func:`._chunks.chunk_rows`). Per-pose values
+    are (m,), per shoulder (2, m), per arm branch (2 elbow, 2 shoulder, m) or that flattened to
+    (4, m); the outputs, written in place: ``q_out`` (6, 2, 2, 2, m) (joint, elbow, shoulder,
+    wrist), ``valid_out`` and ``within_out`` (2, 2, 2, m), ``sin5_out`` and ``wsing_out``
+    (2, 2, m), ``elbow_out`` (2, m), the others (m,).
+
+    Every ufunc writes into a buffer (``out=``), reused once its value is dead, and a value the
+    branches share is computed once per shoulder: the elbows' ``+-|sin gamma|`` terms enter as one
+    product, added or subtracted (``x + (-y)`` is ``x - y`` exactly, and a product with a factor
+    negated is the product negated exactly). So each float is the one the expressions in the
+    comments give, which :func:`.spherical_single.ik_single_batched` evaluates for one pose."""
+    m = A.shape[1]
+    mul, add, sub, neg = np.multiply, np.add, np.subtract, np.negative
     # --- step 1: T' = L T K; only its x and z axes and origin are needed
-    rx = [T[:, 0, 0], T[:, 1, 0], T[:, 2, 0]]
-    ry = [T[:, 0, 1], T[:, 1, 1], T[:, 2, 1]]
-    rz = [T[:, 0, 2], T[:, 1, 2], T[:, 2, 2]]
-    pp = [T[:, 0, 3], T[:, 1, 3], T[:, 2, 3]]
+    rx = [A[0], A[4], A[8]]
+    ry = [A[1], A[5], A[9]]
+    rz = [A[2], A[6], A[10]]
+    pp = [A[3], A[7], A[11]]
     if not C.identity_right_rot:
         RK = C.RK
         rx_n = [rx[i] * RK[0, 0] + ry[i] * RK[1, 0] + rz[i] * RK[2, 0] for i in range(3)]
@@ -287,161 +354,226 @@ def _solve_chunk(C: IKConstants, JM: JointMap, T, theta_ref, q_out, valid_out, w
     wy = pp[1] - C.b6 * rz[1] if C.b6 else pp[1]
     wz = pp[2] - C.b6 * rz[2] if C.b6 else pp[2]
 
-    # --- step 2: theta1; shoulder axis: left u >= 0, right u < 0  -> (2, n)
-    rho2 = wx * wx + wy * wy
+    U = np.empty((13, 2, m))      # per-shoulder buffers U[0..12], reused as their values die
+    B = np.empty((13, 4, m))      # per-arm-branch buffers B[0..12], likewise
+    B3 = B.reshape(13, 2, 2, m)   # the same, (elbow, shoulder, m): per-shoulder values broadcast over elbows
+    P, M = _sign_rows(C.sa1)      # rows with sin(gamma) = +|sin gamma| and -|sin gamma|
+
+    # --- step 2: theta1; shoulder axis: left u >= 0, right u < 0  -> (2, m)
+    rho2 = wx * wx
+    rho2 += wy * wy                                   # wx^2 + wy^2
     u2 = rho2 - C.e * C.e
     has_shoulder = u2 >= -2.0 * REACH_TOL_M * max(abs(C.e), 1.0)
-    u_abs = np.sqrt(np.maximum(u2, 0.0))
-    u = np.stack([u_abs, -u_abs])
-    num_c = u * wx
-    num_s = u * wy
+    u_abs = np.maximum(u2, 0.0, out=shoulder_out)
+    np.sqrt(u_abs, out=u_abs)
+    u = U[0]                                          # (u_abs, -u_abs)
+    u[0] = u_abs
+    neg(u_abs, out=u[1])
+    num_c = mul(u, wx, out=U[1])
+    num_s = mul(u, wy, out=U[2])
     if C.e:
         num_c += C.e * wy
         num_s -= C.e * wx
-    theta1 = np.arctan2(num_s, num_c)
-    shoulder_sing = rho2 < SHOULDER_SINGULAR_M ** 2
+    theta1 = np.arctan2(num_s, num_c, out=U[3])
+    shoulder_sing = np.less(rho2, SHOULDER_SINGULAR_M ** 2, out=ssing_out)
     with np.errstate(invalid="ignore", divide="ignore"):   # rho2 = 0 (shoulder singular) rows are replaced below
-        inv_rho2 = 1.0 / rho2
-        C1 = num_c * inv_rho2
-        S1 = num_s * inv_rho2
+        inv_rho2 = np.divide(1.0, rho2, out=u2)
+        C1 = mul(num_c, inv_rho2, out=U[4])
+        S1 = mul(num_s, inv_rho2, out=U[5])
     if shoulder_sing.any():
-        ref1 = np.broadcast_to(theta_ref[0], (n,))
+        ref1 = np.broadcast_to(theta_ref[0], (m,))
         t1 = np.stack([ref1, ref1 + math.pi])
-        theta1 = np.where(shoulder_sing, t1, theta1)
-        C1 = np.where(shoulder_sing, np.cos(t1), C1)
-        S1 = np.where(shoulder_sing, np.sin(t1), S1)
+        np.copyto(theta1, t1, where=shoulder_sing)
+        np.copyto(C1, np.cos(t1), where=shoulder_sing)
+        np.copyto(S1, np.sin(t1), where=shoulder_sing)
 
-    # --- step 3: theta3 in the J2 plane, per shoulder branch (2, n)
-    X = u - C.a1 if C.a1 else u
-    Y = C.sa1 * (wz - C.b1)
-    r2 = X * X + Y * Y
-    cg = (r2 - (C.a2 * C.a2 + C.L * C.L)) * (1.0 / (2.0 * C.a2 * C.L))
-    r = np.sqrt(r2)
-    beyond = r - C.reach_max
-    inside = C.reach_min - r
-    reach_ok = (beyond <= REACH_TOL_M) & (inside <= REACH_TOL_M) & has_shoulder
+    # --- step 3: theta3 in the J2 plane, per shoulder branch (2, m)
+    X = sub(u, C.a1, out=U[6]) if C.a1 else u
+    Y = wz - C.b1
+    Y *= C.sa1                                        # sa1 (wz - b1)
+    r2 = mul(X, X, out=U[7])
+    r2 += Y * Y                                       # X^2 + Y^2
+    cg = sub(r2, C.a2 * C.a2 + C.L * C.L, out=U[8])
+    cg *= 1.0 / (2.0 * C.a2 * C.L)                    # (r2 - (a2^2 + L^2)) (1 / (2 a2 L))
+    r = np.sqrt(r2, out=U[9])
+    beyond = sub(r, C.reach_max, out=U[10])
+    inside = sub(C.reach_min, r, out=r)
+    reach_ok = beyond <= REACH_TOL_M
+    reach_ok &= inside <= REACH_TOL_M
+    reach_ok &= has_shoulder
     np.clip(cg, -1.0, 1.0, out=cg)
-    g_abs = np.arccos(cg)
-    sg_abs = np.sqrt(np.maximum(1.0 - cg * cg, 0.0))
-    # elbow up <=> sign(sin gamma) * shoulder_sign == -sin(alpha1)   (kinematics.labels)
-    up = -C.sa1 * np.array([1.0, -1.0])          # sign of sin(gamma) for "up", per shoulder
-    esign = np.stack([up, -up])[:, :, None]      # (elbow, shoulder, 1)
-    gamma = esign * g_abs                        # (2e, 2s, n)
-    sg = esign * sg_abs
-    theta3 = gamma - C.phi
+    g_abs = np.arccos(cg, out=U[11])
+    sg_abs = mul(cg, cg, out=elbow_out)
+    sub(1.0, sg_abs, out=sg_abs)
+    np.maximum(sg_abs, 0.0, out=sg_abs)
+    np.sqrt(sg_abs, out=sg_abs)                       # sqrt(max(1 - cg^2, 0))
+    theta3 = B[0]                                     # gamma - phi, gamma = +-g_abs
+    sub(g_abs, C.phi, out=theta3[P])
+    neg(g_abs, out=theta3[M])
+    sub(theta3[M], C.phi, out=theta3[M])
 
-    # --- step 4: theta2 (2e, 2s, n)
-    kc = C.a2 + C.L * cg                         # (2s, n)
-    ks = C.L * sg
-    num_c2 = X * kc + Y * ks
-    num_s2 = Y * kc - X * ks
-    theta2 = np.arctan2(num_s2, num_c2)
+    # --- step 4: theta2 (4, m), with L sin(gamma) = +-ks
+    kc = mul(cg, C.L, out=cg)
+    kc += C.a2                                        # a2 + L cg
+    Xkc = mul(X, kc, out=U[1])
+    Ykc = mul(kc, Y, out=U[2])
+    ks = mul(sg_abs, C.L, out=U[11])                  # L |sin gamma|
+    Xks = mul(X, ks, out=U[12])
+    Yks = mul(ks, Y, out=kc)
+    num_c2 = B[1]                                     # X kc + Y L sin(gamma)
+    add(Xkc, Yks, out=num_c2[P])
+    sub(Xkc, Yks, out=num_c2[M])
+    num_s2 = B[2]                                     # Y kc - X L sin(gamma)
+    sub(Ykc, Xks, out=num_s2[P])
+    add(Ykc, Xks, out=num_s2[M])
+    theta2 = np.arctan2(num_s2, num_c2, out=B[3])
     with np.errstate(invalid="ignore", divide="ignore"):
-        a2r = C.a2 / r2
+        a2r = np.divide(C.a2, r2, out=r2)
     # direction elbow -> wrist = (cos, sin)(theta2 + gamma); turn by -phi for theta23
-    dx = (X - a2r * num_c2) * (1.0 / C.L)
-    dy = (Y - a2r * num_s2) * (1.0 / C.L)
-    C23 = dx * C.cphi + dy * C.sphi
-    S23 = dy * C.cphi - dx * C.sphi
+    dx, dy = B3[1], B3[2]                             # in num_c2's and num_s2's buffers
+    mul(a2r, dx, out=dx)
+    sub(X, dx, out=dx)
+    dx *= 1.0 / C.L                                   # (X - a2r num_c2) (1 / L)
+    mul(a2r, dy, out=dy)
+    sub(Y, dy, out=dy)
+    dy *= 1.0 / C.L                                   # (Y - a2r num_s2) (1 / L)
+    C23 = mul(dx, C.cphi, out=B3[4])
+    C23 += mul(dy, C.sphi, out=B3[5])                 # dx cphi + dy sphi
+    S23 = mul(dy, C.cphi, out=dy)
+    S23 -= mul(dx, C.sphi, out=dx)                    # dy cphi - dx sphi
 
-    # --- step 5: wrist. M columns 1 and 3 = R_0_3^T x', R_0_3^T z'
-    def to_frame3(r):
-        v1x = C1 * r[0] + S1 * r[1]              # Rz(theta1)^T, then Rx(alpha1)^T: (x, sa1 z, -sa1 y)
-        v1y = C1 * r[1] - S1 * r[0]
-        v2y = C.sa1 * r[2]
-        v3x = C23 * v1x + S23 * v2y              # Rz(theta23)^T, then Rx(alpha3)^T: (x, sa3 z, -sa3 y)
-        v3y = C23 * v2y - S23 * v1x
-        return v3x, np.broadcast_to((-C.sa3 * C.sa1) * v1y, v3x.shape), -C.sa3 * v3y
+    # --- step 5: wrist. M columns 1 and 3 = R_0_3^T x', R_0_3^T z': Rz(theta1)^T and Rx(alpha1)^T,
+    # (x, sa1 z, -sa1 y), per shoulder; then Rz(theta23)^T and Rx(alpha3)^T, (x, sa3 z, -sa3 y)
+    def first_half(r, v1x, v1y):
+        mul(C1, r[0], out=v1x)
+        v1x += mul(S1, r[1], out=v1y)                 # C1 r0 + S1 r1
+        mul(C1, r[1], out=v1y)
+        v1y -= mul(S1, r[0], out=U[0])                # C1 r1 - S1 r0
+        return v1x, v1y, (r[2] if C.sa1 > 0 else -r[2])   # sa1 r2
 
-    M11, M21, M31 = to_frame3(rx)
-    M13, M23, M33 = to_frame3(rz)
-    S5 = np.sqrt(M13 * M13 + M23 * M23)          # >= 0: the noflip branch
-    C5 = (-C.s4 * C.s5) * M33
-    theta5 = np.arctan2(S5, C5)
-    wsing = S5 < WRIST_SINGULAR_SIN
-    theta4 = np.arctan2(C.s5 * M23, C.s5 * M13)
+    def second_half(v1x, v2y, v3x, v3y, tmp):
+        mul(C23, v1x, out=v3x)
+        v3x += mul(S23, v2y, out=tmp)                 # C23 v1x + S23 v2y
+        mul(C23, v2y, out=v3y)
+        v3y -= mul(S23, v1x, out=tmp)                 # C23 v2y - S23 v1x
+        return v3x, v3y
+
+    v1x_x, v1y_x, v2y_x = first_half(rx, U[1], U[2])
+    v1x_z, v1y_z, v2y_z = first_half(rz, U[11], U[12])
+    M11, v3y_x = second_half(v1x_x, v2y_x, B3[6], B3[7], B3[1])    # M31 = -sa3 v3y_x
+    M13, v3y_z = second_half(v1x_z, v2y_z, B3[8], B3[9], B3[1])    # M33 = -sa3 v3y_z
+    k3 = -C.sa3 * C.sa1
+    M21 = v1y_x if k3 > 0 else neg(v1y_x, out=v1y_x)   # k3 v1y_x, per shoulder
+    M23 = v1y_z if k3 > 0 else neg(v1y_z, out=v1y_z)   # k3 v1y_z
+    S5 = mul(M13, M13, out=B3[1])
+    S5 += mul(M23, M23, out=U[7])
+    np.sqrt(S5, out=S5)                               # sqrt(M13^2 + M23^2) >= 0: the noflip branch
+    # C5 = (-s4 s5) M33 = ((-s4 s5) (-sa3)) v3y_z, one sign
+    C5 = v3y_z if (-C.s4 * C.s5) * -C.sa3 > 0 else neg(v3y_z, out=v3y_z)
+    theta5 = np.arctan2(S5, C5, out=B3[2])
+    wsing = np.less(S5, WRIST_SINGULAR_SIN, out=wsing_out)
+    theta4 = B3[4]                                    # atan2(s5 M23, s5 M13)
+    if C.s5 > 0:
+        np.arctan2(M23, M13, out=theta4)
+    else:
+        np.arctan2(-M23, -M13, out=theta4)
     with np.errstate(invalid="ignore", divide="ignore"):   # S5 = 0 rows are replaced below
-        k5 = C.s5 / S5
-        C4 = M13 * k5
-        S4 = M23 * k5
+        k5 = np.divide(C.s5, S5, out=B3[5])
+        C4 = mul(M13, k5, out=B3[10])
+        S4 = mul(M23, k5, out=k5)
+    S5w = S5
     if wsing.any():
-        ref4 = np.broadcast_to(theta_ref[3], (n,))
-        theta4 = np.where(wsing, ref4, theta4)
-        C4 = np.where(wsing, np.cos(ref4), C4)
-        S4 = np.where(wsing, np.sin(ref4), S4)
+        ref4 = np.broadcast_to(theta_ref[3], (m,))
+        np.copyto(theta4, ref4, where=wsing)
+        np.copyto(C4, np.cos(ref4), where=wsing)
+        np.copyto(S4, np.sin(ref4), where=wsing)
         # theta5 snaps to the singularity itself (0 or pi): the pose then misses its target by at
         # most |sin theta5| whatever theta4 is (kinematics.tolerances.WRIST_SINGULAR_SIN)
-        C5 = np.where(wsing, np.where(C5 < 0.0, -1.0, 1.0), C5)
-        theta5 = np.where(wsing, np.where(C5 < 0.0, math.pi, 0.0), theta5)
+        np.copyto(C5, np.where(C5 < 0.0, -1.0, 1.0), where=wsing)
+        np.copyto(theta5, np.where(C5 < 0.0, math.pi, 0.0), where=wsing)
         S5w = np.where(wsing, 0.0, S5)
+    num_s6 = mul(S4, M11, out=B3[11])
+    num_s6 -= mul(C4, M21, out=B3[12])                # S4 M11 - C4 M21
+    if C.s4 * C.s5 < 0:
+        neg(num_s6, out=num_s6)                       # (s4 s5)(S4 M11 - C4 M21)
+    num_c6 = mul(C4, M11, out=C4)
+    num_c6 += mul(S4, M21, out=S4)
+    num_c6 *= C5                                      # C5 (C4 M11 + S4 M21)
+    term = mul(S5w, v3y_x, out=v3y_x)                 # s4 S5w M31 = (s4 (-sa3)) S5w v3y_x
+    if C.s4 * -C.sa3 > 0:
+        num_c6 += term
     else:
-        S5w = S5
-    num_s6 = (C.s4 * C.s5) * (S4 * M11 - C4 * M21)
-    num_c6 = C5 * (C4 * M11 + S4 * M21) + C.s4 * S5w * M31
-    theta6 = np.arctan2(num_s6, num_c6)
+        num_c6 -= term
+    theta6 = np.arctan2(num_s6, num_c6, out=M11)
 
     # --- controller joints, wrapped and shifted into the limits, written per (joint, branch)
-    within = np.empty((8, n), dtype=bool)
-    within4 = within.reshape(2, 2, 2, n)              # (elbow, shoulder, wrist, n) view
-    within4[:] = reach_ok[None, :, None, :]
-    arm = [theta1, theta2.reshape(4, n), theta3.reshape(4, n)]
-    arm_view = [(1, 2, 1, n), (2, 2, 1, n), (2, 2, 1, n)]   # how each broadcasts over the branches
+    arm = [theta1.reshape(1, 2, m), theta2.reshape(2, 2, m), theta3.reshape(2, 2, m)]
     # ranges of the raw D-H angles: atan2 in [-pi, pi]; theta3 = gamma - phi
     raw = [(-math.pi, math.pi), (-math.pi, math.pi), (-math.pi - C.phi, math.pi - C.phi)]
-    qs: list = [None] * 6
+    arm_in = np.empty((2, 2, m), dtype=bool)
+    arm_in[...] = reach_ok
+    qs: list = [None] * 3
     for j in range(3):
         off, sg = float(JM.offset[j]), float(JM.sign[j])
-        d = arm[j] - off if off else arm[j]
+        d = arm[j]                                    # its buffer is dead after this: mapped in place
+        if off:
+            sub(d, off, out=d)
         bounds: list[float] | None = sorted((sg * (raw[j][0] - off), sg * (raw[j][1] - off)))
         for (jj, i, f) in JM.couple:
-            if jj == j:   # theta_j = off + s_j q_j + f q_i: broadcast q_i (2 | 4 rows) to this joint's rows
-                qi = qs[i] if qs[i].shape[0] == d.shape[0] else qs[i][[0, 1, 0, 1]]
-                d = d - f * qi
+            if jj == j:   # theta_j = off + s_j q_j + f q_i
+                sub(d, f * qs[i], out=d)
                 bounds = None
         if sg < 0:
-            d = -d
-        qj, inj = map_joint(JM, j, d, bounds)
-        qs[j] = qj
-        q_out[j].reshape(2, 2, 2, n)[:] = qj.reshape(arm_view[j])
+            neg(d, out=d)
+        _wrap_into(d, bounds, d)
+        inj = _limit_into(JM, j, d)
+        qs[j] = d
+        q_out[j][...] = d[:, :, None]
         if inj is not None:
-            within4 &= inj.reshape(arm_view[j])
+            arm_in &= inj
     # wrist: the noflip values through the general map; the flipped ones derived from them,
     # theta4/theta6 + pi -> q +- pi, theta5 -> -theta5 (paper eqs. 58-59)
-    for j, t in zip((3, 4, 5), (theta4, theta5, theta6)):
+    wa, wb = within_out[:, :, 0], within_out[:, :, 1]
+    wa[...] = arm_in
+    wb[...] = arm_in
+    for j, d in zip((3, 4, 5), (theta4, theta5, theta6)):
         off, sg = float(JM.offset[j]), float(JM.sign[j])
-        d = t.reshape(4, n)
-        d = d - off if off else d
+        if off:
+            sub(d, off, out=d)
         if sg < 0:
-            d = -d
+            neg(d, out=d)
         lo_b, hi_b = sorted((sg * (-math.pi - off), sg * (math.pi - off)))
-        qa, ina = map_joint(JM, j, d, (lo_b, hi_b))
-        q_out[j, 0::2] = qa
+        qa, qb = q_out[j][:, :, 0], q_out[j][:, :, 1]
+        _wrap_into(d, (lo_b, hi_b), qa)
+        ina = _limit_into(JM, j, qa)
         if j == 4:
-            d = -d - (2.0 * sg * off) if off else -d      # s(-theta5 - off) = -q - 2 s off
-            qb, inb = map_joint(JM, j, d, (-hi_b - 2.0 * sg * off, -lo_b - 2.0 * sg * off))
+            neg(d, out=d)
+            if off:
+                sub(d, 2.0 * sg * off, out=d)        # s(-theta5 - off) = -q - 2 s off
+            _wrap_into(d, (-hi_b - 2.0 * sg * off, -lo_b - 2.0 * sg * off), qb)
+        elif JM.kind[j] <= 1:
+            sub(qa, math.pi, out=qb)
+            add(qa, math.pi, out=qb, where=qa <= 0.0)   # np.where(qa > 0, qa - pi, qa + pi)
         else:
-            qb, inb = limit_joint(JM, j, np.where(qa > 0.0, qa - math.pi, qa + math.pi) if JM.kind[j] <= 1
-                                  else wrap_pm_pi(qa))
-        q_out[j, 1::2] = qb
+            np.copyto(qb, wrap_pm_pi(qa))
+        inb = _limit_into(JM, j, qb)
         if ina is not None:
-            within[0::2] &= ina
+            wa &= ina
         if inb is not None:
-            within[1::2] &= inb
-    valid_out.reshape(2, 2, 2, n)[:] = reach_ok[None, :, None, :]
-    within_out[:] = within
-    if not reach_ok.all():
-        q_out[:, ~valid_out] = np.nan
-    sin5_out[:] = S5
-    if not reach_ok.all():
-        sin5_out[:, ~reach_ok] = np.nan
-    elbow_out[:] = sg_abs
-    shoulder_out[:] = u_abs
-    wsing_out[:] = wsing
-    ssing_out[:] = shoulder_sing
+            wb &= inb
+    valid_out[...] = reach_ok[:, None, :]
+    unreachable = None if reach_ok.all() else ~reach_ok
+    if unreachable is not None:
+        np.copyto(q_out, np.nan, where=unreachable[:, None, :])
+    sin5_out[...] = S5
+    if unreachable is not None:
+        np.copyto(sin5_out, np.nan, where=unreachable)
     # reach diagnostics: how far beyond the outer sphere (best branch), how deep inside the
     # inner region (the lateral-offset cylinder, or the elbow's inner sphere in any branch)
-    excess_out[:] = beyond.min(axis=0)
-    deficit_out[:] = np.where(has_shoulder, inside.max(axis=0), abs(C.e) - np.sqrt(rho2))
+    np.minimum(beyond[0], beyond[1], out=excess_out)
+    np.maximum(inside[0], inside[1], out=deficit_out)
+    if not has_shoulder.all():
+        np.copyto(deficit_out, abs(C.e) - np.sqrt(rho2), where=~has_shoulder)
 
 
 __all__ = ["SphericalWrist", "SPHERICAL", "IKConstants", "ik_constants", "CHUNK"]
