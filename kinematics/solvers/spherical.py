@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import math
 import struct
+import threading
 from functools import lru_cache
 
 import numpy as np
@@ -255,6 +256,20 @@ def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:
 SPHERICAL = SphericalWrist()
 
 
+_WORK = threading.local()
+
+
+def _work(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The chunk solver's work buffers for ``m`` poses, per shoulder (13, 2, m) and per arm
+    branch (13, 4, m), both contiguous, carved from one buffer kept per thread between calls
+    (5 MB for CHUNK poses): fresh ones cost their page faults, more than the arithmetic on them
+    when a call solves one chunk (8,192 poses: 1.7-2.2 us per pose against 1.03 us)."""
+    flat = getattr(_WORK, "flat", None)
+    if flat is None or flat.size < 78 * m:
+        flat = _WORK.flat = np.empty(78 * max(m, CHUNK))
+    return flat[:26 * m].reshape(13, 2, m), flat[26 * m:78 * m].reshape(13, 4, m)
+
+
 def _sign_rows(sa1: float) -> tuple[slice, slice]:
     """The rows of a per-arm-branch block (2 elbow x 2 shoulder, m), flattened to (4, m), where
     ``sin(gamma) = +|sin gamma|`` and where it is ``-|sin gamma|``, each pair in shoulder order.
@@ -262,6 +277,16 @@ def _sign_rows(sa1: float) -> tuple[slice, slice]:
     ``sin(alpha1) > 0`` the + rows are (down, left), (up, right) = rows 2, 1, else rows 0, 3."""
     rows_21, rows_03 = slice(2, 0, -1), slice(0, 4, 3)
     return (rows_21, rows_03) if sa1 > 0 else (rows_03, rows_21)
+
+
+def _shift_where(q: np.ndarray, mask: np.ndarray, step: float) -> None:
+    """``q + step`` where ``mask``, ``q`` elsewhere, in place and bit for bit, with plain
+    arithmetic (numpy's masked ``where=`` loops cost ~5x a pass): ``q - w`` with ``w = -step``
+    there and ``+0.0`` elsewhere (``q - 0.0`` is ``q``, signed zeros included; ``q - (-s)`` is
+    ``q + s``)."""
+    w = np.multiply(mask, step)
+    np.subtract(0.0, w, out=w)
+    np.subtract(q, w, out=q)
 
 
 def _wrap_into(d: np.ndarray, bounds, out: np.ndarray) -> None:
@@ -273,11 +298,11 @@ def _wrap_into(d: np.ndarray, bounds, out: np.ndarray) -> None:
         if bounds[1] > math.pi:
             mask = out > math.pi
             if mask.any():
-                np.subtract(out, TWO_PI, out=out, where=mask)
+                _shift_where(out, mask, -TWO_PI)
         if bounds[0] <= -math.pi:
             mask = out <= -math.pi
             if mask.any():
-                np.add(out, TWO_PI, out=out, where=mask)
+                _shift_where(out, mask, TWO_PI)
     else:
         t = d - math.pi
         t *= 1.0 / TWO_PI
@@ -297,9 +322,9 @@ def _limit_into(JM: JointMap, j: int, q: np.ndarray):
         above = q > hi
         below = q < lo                                # both of the unshifted values, as np.where's
         if above.any():
-            np.subtract(q, TWO_PI, out=q, where=above)
+            _shift_where(q, above, -TWO_PI)
         if below.any():
-            np.add(q, TWO_PI, out=q, where=below)
+            _shift_where(q, below, TWO_PI)
     elif kind == 3:
         shifted, ok = limit_joint(JM, j, q)
         np.copyto(q, shifted)
@@ -354,8 +379,7 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
     wy = pp[1] - C.b6 * rz[1] if C.b6 else pp[1]
     wz = pp[2] - C.b6 * rz[2] if C.b6 else pp[2]
 
-    U = np.empty((13, 2, m))      # per-shoulder buffers U[0..12], reused as their values die
-    B = np.empty((13, 4, m))      # per-arm-branch buffers B[0..12], likewise
+    U, B = _work(m)               # per-shoulder (13, 2, m) and per-arm-branch (13, 4, m) buffers, reused as values die
     B3 = B.reshape(13, 2, 2, m)   # the same, (elbow, shoulder, m): per-shoulder values broadcast over elbows
     P, M = _sign_rows(C.sa1)      # rows with sin(gamma) = +|sin gamma| and -|sin gamma|
 
@@ -534,6 +558,7 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
     # wrist: the noflip values through the general map; the flipped ones derived from them,
     # theta4/theta6 + pi -> q +- pi, theta5 -> -theta5 (paper eqs. 58-59)
     wa, wb = within_out[:, :, 0], within_out[:, :, 1]
+    le0 = np.empty((2, 2, m), dtype=bool)
     wa[...] = arm_in
     wb[...] = arm_in
     for j, d in zip((3, 4, 5), (theta4, theta5, theta6)):
@@ -551,9 +576,11 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
             if off:
                 sub(d, 2.0 * sg * off, out=d)        # s(-theta5 - off) = -q - 2 s off
             _wrap_into(d, (-hi_b - 2.0 * sg * off, -lo_b - 2.0 * sg * off), qb)
-        elif JM.kind[j] <= 1:
-            sub(qa, math.pi, out=qb)
-            add(qa, math.pi, out=qb, where=qa <= 0.0)   # np.where(qa > 0, qa - pi, qa + pi)
+        elif JM.kind[j] <= 1:   # np.where(qa > 0, qa - pi, qa + pi) = qa - (pi or pi - 2 pi = -pi, exactly)
+            w = np.less_equal(qa, 0.0, out=le0)
+            w = np.multiply(w, TWO_PI, out=qb)
+            sub(math.pi, w, out=w)
+            sub(qa, w, out=qb)
         else:
             np.copyto(qb, wrap_pm_pi(qa))
         inb = _limit_into(JM, j, qb)
