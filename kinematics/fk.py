@@ -63,26 +63,30 @@ def _propagate(chain: Chain, thetaT: np.ndarray, want_frames: bool
     frames: list[_Axes] | None = [(x, y, z, p)] if want_frames else None
     c_all, s_all = np.cos(thetaT), np.sin(thetaT)
     consts = scalar_constants(chain)          # the twists' cos/sin, cleaned once per chain
-    b_all, a_all, ca_all, sa_all = consts[1], consts[3], consts[4], consts[5]
     for i in range(6):
-        c, s = c_all[i], s_all[i]
-        ca, sa = ca_all[i], sa_all[i]
-        if b_all[i]:
-            p = p + b_all[i] * z
-        xn = c * x + s * y
-        yr = c * y - s * x
-        if ca == 0.0:
-            yn, zn = sa * z, -sa * yr
-        elif sa == 0.0:
-            yn, zn = ca * yr, ca * z
-        else:
-            yn, zn = ca * yr + sa * z, ca * z - sa * yr
-        x, y, z = xn, yn, zn
-        if a_all[i]:
-            p = p + a_all[i] * x
+        x, y, z, p = _step(consts, i, x, y, z, p, c_all[i], s_all[i])
         if want_frames:
             frames.append((x, y, z, p))  # type: ignore[union-attr]  # a list exactly when want_frames: mypy cannot tie the two
     return x, y, z, p, frames
+
+
+def _step(consts: tuple, i: int, x, y, z, p, c, s) -> _Axes:
+    """The frame after D-H row ``i`` (the module docstring's recursion) with ``c, s`` the cosine
+    and sine of its angle, anything that broadcasts against the axes (3, ...)."""
+    b, a, ca, sa = consts[1][i], consts[3][i], consts[4][i], consts[5][i]
+    if b:
+        p = p + b * z
+    xn = c * x + s * y
+    yr = c * y - s * x
+    if ca == 0.0:
+        yn, zn = sa * z, -sa * yr
+    elif sa == 0.0:
+        yn, zn = ca * yr, ca * z
+    else:
+        yn, zn = ca * yr + sa * z, ca * z - sa * yr
+    if a:
+        p = p + a * xn
+    return xn, yn, zn, p
 
 
 def _times(x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, T: np.ndarray) -> _Axes:
@@ -292,6 +296,47 @@ def fk_frames(robot, q) -> np.ndarray:
     return out.reshape(shape + (8, 4, 4))
 
 
+def _check_shared(chain: Chain, q: np.ndarray, valid: np.ndarray, T: np.ndarray) -> np.ndarray | None:
+    """:func:`fk_check` of one chunk of m poses with 8 branches each (branch k = 4 elbow +
+    2 shoulder + wrist, the closed-form classes' order), batch-last (6, 8, m), with each frame
+    computed once for the branches that share the angles it depends on: the two wrists of one arm
+    share J1-J3, the two elbows of one shoulder J1 (34 cosines and sines per pose instead of 48).
+    The same floats as the general path (the same D-H angles, the same recursion :func:`_step`
+    on them, the same tests); None when the wrists' J1-J3 angles are not equal bit for bit."""
+    m = q.shape[0]
+    Q = np.where(valid.T, q.transpose(2, 1, 0), 0.0)          # (6, 8, m)
+    if chain.is_diagonal_map:   # chain.to_dh's theta_offset + q * diag, per joint
+        th = np.multiply(Q, np.diag(chain.joint_map)[:, None, None], out=Q)
+        th = np.add(chain.theta_offset[:, None, None], th, out=th)
+    else:                       # the matmul on the same (8 m, 6) rows as the general path
+        th = chain.to_dh(np.ascontiguousarray(Q.transpose(2, 1, 0)).reshape(8 * m, 6)).reshape(m, 8, 6).transpose(2, 1, 0)
+    t = th.reshape(6, 2, 2, 2, m)                               # (joint, elbow, shoulder, wrist, pose)
+    bits = t.view(np.int64)
+    if not np.array_equal(bits[:3, :, :, 0], bits[:3, :, :, 1]):
+        return None
+    per_shoulder = np.array_equal(bits[0, 0, :, 0], bits[0, 1, :, 0])
+    T0 = chain.T_base_0
+    x, y, z, p = (T0[:3, k].reshape(3, 1, 1, 1, 1) for k in range(4))
+    consts = scalar_constants(chain)
+    for i in range(6):
+        if i == 0 and per_shoulder:
+            ti = t[0, 0:1, :, 0:1]                              # (1, 2, 1, m)
+        elif i < 3:
+            ti = t[i, :, :, 0:1]                                # (2, 2, 1, m)
+        else:
+            ti = t[i]                                           # (2, 2, 2, m)
+        x, y, z, p = _step(consts, i, x, y, z, p, np.cos(ti), np.sin(ti))
+    x, y, z, p = (np.broadcast_to(v, (3, 2, 2, 2, m)).reshape(3, 8, m) for v in (x, y, z, p))
+    x, y, z, p = _times(x, y, z, p, chain.T_flange_tcp)
+    bad = np.zeros((8, m), dtype=bool)
+    for axis, col in ((x, 0), (y, 1), (z, 2)):
+        d = axis - T[:, :3, col].T[:, None, :]
+        bad |= np.abs(d).max(axis=0) > CHECK_ROT_TOL_RAD
+    dp = p - T[:, :3, 3].T[:, None, :]
+    bad |= (dp * dp).sum(axis=0) > CHECK_POS_TOL_M ** 2
+    return ~bad.T
+
+
 def fk_check(chain: Chain, q: np.ndarray, valid: np.ndarray, T: np.ndarray) -> np.ndarray:
     """Which IK solutions reach their targets, by FK of every branch, batch-last and chunked.
 
@@ -318,6 +363,10 @@ def fk_check(chain: Chain, q: np.ndarray, valid: np.ndarray, T: np.ndarray) -> n
     for start in range(0, n, step):
         sl = slice(start, min(n, start + step))
         m = sl.stop - start
+        shared = _check_shared(chain, q[sl], valid[sl], T[sl]) if K == 8 else None
+        if shared is not None:
+            ok[sl] = shared
+            continue
         qq = np.where(valid[sl, :, None], q[sl], 0.0).reshape(m * K, 6)
         x, y, z, p, _ = _propagate(chain, chain.to_dh(qq).T, False)
         x, y, z, p = _times(x, y, z, p, chain.T_flange_tcp)
