@@ -11,7 +11,9 @@ per pose than the closed forms) and ik-geo's search on fewer still.
 Issue 17 rows (``speed`` lines): the single-pose ``kinematics.ik`` call; the computation of a
 ``/v1/ik`` answer (``kinematics.ik(T, check=True)`` + ``kinematics.variants``, what
 ``planner.views.ik_view`` calls, and the whole ``ik_view`` beside it); the batched rate on one
-thread and with ``workers=2`` (their ratio); each against a plain numpy call timed in the same
+thread and with ``workers=2`` (their ratio, wall clock), and the batched rate of one thread in CPU time
+(``time.process_time``) as a ratio to batched FK of as many poses, with and without the FK guard (the row to
+compare on a shared machine); each against a plain numpy call timed in the same
 run (``np.add`` of two 6-vectors) and pinocchio's FK per call. ``--opw PATH`` times a local
 opw_kinematics benchmark binary in the same run (``PATH N`` must solve N random poses with all
 solutions and print the elapsed seconds as the last number of its output); without it that row
@@ -37,13 +39,13 @@ import robots
 from kinematics.pinocchio_model import build_model, pinocchio_q
 
 
-def best_time(fn, reps: int) -> float:
+def best_time(fn, reps: int, clock=time.perf_counter) -> float:
     fn()
     best = float("inf")
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, clock() - t0)
     return best
 
 
@@ -147,7 +149,17 @@ def speed_rows(robot, rng, t_pin, rows, reps, args):
     print(f"({len(Ts)} random poses, {nvar:.1f} in-limit variants per pose on average)")
     n, _, ik_r, ik2_r, _, _ = rows[-1]
     print(f"batched IK, {n} poses: one thread {ik_r:.3g} poses/s, workers=2 {ik2_r:.3g} poses/s, "
-          f"ratio {ik2_r / ik_r:.2f} (other load on the machine lowers it)")
+          f"ratio {ik2_r / ik_r:.2f} (wall clock: other load on the machine lowers it)")
+    # CPU time (process_time) of one thread, against batched FK of as many poses in this run:
+    # the row to compare between trees and machines when the machine is shared
+    qn = rng.uniform(robot.lower, robot.upper, (n, 6))
+    Tn = kinematics.fk(robot, qn)
+    t_fk_c = best_time(lambda: kinematics.fk(robot, qn), reps, time.process_time) / n
+    t_ik_c = best_time(lambda: kinematics.ik(robot, Tn), reps, time.process_time) / n
+    t_ikc_c = best_time(lambda: kinematics.ik(robot, Tn, check=True), max(1, reps // 2), time.process_time) / n
+    print(f"batched IK, {n} poses, CPU time of one thread: ik {t_ik_c * 1e9:.0f} ns/pose = {t_ik_c / t_fk_c:.2f}x "
+          f"batched fk of as many poses ({t_fk_c * 1e9:.0f} ns/pose); ik(check=True) {t_ikc_c * 1e9:.0f} ns/pose = "
+          f"{t_ikc_c / t_fk_c:.2f}x")
     if not args.opw:
         print("opw_kinematics: skipped (no --opw PATH)")
         return
