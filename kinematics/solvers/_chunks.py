@@ -56,15 +56,16 @@ def chunk_inputs(Tf: np.ndarray, theta_ref: np.ndarray, start: int, chunk: int, 
     return sl, (theta_ref if theta_ref.shape[1] == 1 else theta_ref[:, sl])
 
 
-def chunk_rows(Tf: np.ndarray, theta_ref: np.ndarray, start: int, chunk: int, shape):
+def chunk_rows(Tf: np.ndarray, theta_ref: np.ndarray, start: int, chunk: int, shape, out: np.ndarray | None = None):
     """The chunk of poses from ``start`` as batch-last rows: ``(slice, rows, theta_ref of its
     poses)``, ``rows`` (16, m) with row ``4 i + j`` = ``T[:, i, j]`` (one transposing copy; the
     solver then reads contiguous rows instead of columns 128 bytes apart), after the check of
     :func:`chunk_inputs`: :func:`rotations_ok` on the rows, and where it fails
-    :func:`~kinematics.transforms.check_rotations` itself, which names the pose."""
+    :func:`~kinematics.transforms.check_rotations` itself, which names the pose. ``out``: a
+    (16, m) buffer for the rows (a fresh one costs its page faults)."""
     stop = min(Tf.shape[0], start + chunk)
     sl = slice(start, stop)
-    rows = np.empty((16, stop - start))
+    rows = np.empty((16, stop - start)) if out is None else out
     src = Tf[sl].reshape(stop - start, 16)
     for b in range(0, stop - start, 256):   # blocks that stay in L1: 14 against 25 ns per pose in one copy
         np.copyto(rows[:, b:b + 256], src[b:b + 256].T)

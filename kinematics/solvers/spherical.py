@@ -195,7 +195,7 @@ class SphericalWrist:
         deficit = np.empty(n)
 
         def run(start: int) -> None:
-            sl, rows, tr = chunk_rows(Tf, theta_ref, start, CHUNK, shape)
+            sl, rows, tr = chunk_rows(Tf, theta_ref, start, CHUNK, shape, _work(min(n - start, CHUNK))[2])
             _solve_chunk(C, JM, rows, tr, q5[..., sl], valid4[..., sl], within4[..., sl], sin5b[..., sl],
                          elbowb[:, sl], shoulderb[sl], wsingb[..., sl], ssingb[sl], excess[sl], deficit[sl])
 
@@ -259,15 +259,16 @@ SPHERICAL = SphericalWrist()
 _WORK = threading.local()
 
 
-def _work(m: int) -> tuple[np.ndarray, np.ndarray]:
-    """The chunk solver's work buffers for ``m`` poses, per shoulder (13, 2, m) and per arm
-    branch (13, 4, m), both contiguous, carved from one buffer kept per thread between calls
-    (5 MB for CHUNK poses): fresh ones cost their page faults, more than the arithmetic on them
-    when a call solves one chunk (8,192 poses: 1.7-2.2 us per pose against 1.03 us)."""
+def _work(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The chunk solver's buffers for ``m`` poses, all contiguous, carved from one buffer kept
+    per thread between calls (6 MB for CHUNK poses): per shoulder (13, 2, m), per arm branch
+    (13, 4, m), and the poses' rows (16, m) (:func:`._chunks.chunk_rows`). Fresh ones cost their
+    page faults, more than the arithmetic on them (8,192 poses in one call: 1.7-2.2 us per pose
+    against 1.03 us)."""
     flat = getattr(_WORK, "flat", None)
-    if flat is None or flat.size < 78 * m:
-        flat = _WORK.flat = np.empty(78 * max(m, CHUNK))
-    return flat[:26 * m].reshape(13, 2, m), flat[26 * m:78 * m].reshape(13, 4, m)
+    if flat is None or flat.size < 94 * m:
+        flat = _WORK.flat = np.empty(94 * max(m, CHUNK))
+    return flat[:26 * m].reshape(13, 2, m), flat[26 * m:78 * m].reshape(13, 4, m), flat[78 * m:94 * m].reshape(16, m)
 
 
 def _sign_rows(sa1: float) -> tuple[slice, slice]:
@@ -379,7 +380,7 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
     wy = pp[1] - C.b6 * rz[1] if C.b6 else pp[1]
     wz = pp[2] - C.b6 * rz[2] if C.b6 else pp[2]
 
-    U, B = _work(m)               # per-shoulder (13, 2, m) and per-arm-branch (13, 4, m) buffers, reused as values die
+    U, B, _ = _work(m)            # per-shoulder (13, 2, m) and per-arm-branch (13, 4, m) buffers, reused as values die
     B3 = B.reshape(13, 2, 2, m)   # the same, (elbow, shoulder, m): per-shoulder values broadcast over elbows
     P, M = _sign_rows(C.sa1)      # rows with sin(gamma) = +|sin gamma| and -|sin gamma|
 
