@@ -280,30 +280,31 @@ def _sign_rows(sa1: float) -> tuple[slice, slice]:
     return (rows_21, rows_03) if sa1 > 0 else (rows_03, rows_21)
 
 
-def _shift_where(q: np.ndarray, mask: np.ndarray, step: float) -> None:
+def _shift_where(q: np.ndarray, mask: np.ndarray, step: float, scratch: np.ndarray | None = None) -> None:
     """``q + step`` where ``mask``, ``q`` elsewhere, in place and bit for bit, with plain
     arithmetic (numpy's masked ``where=`` loops cost ~5x a pass): ``q - w`` with ``w = -step``
     there and ``+0.0`` elsewhere (``q - 0.0`` is ``q``, signed zeros included; ``q - (-s)`` is
-    ``q + s``)."""
-    w = np.multiply(mask, step)
+    ``q + s``). ``scratch``: a buffer of ``q``'s shape for ``w``."""
+    w = np.multiply(mask, step, out=scratch)
     np.subtract(0.0, w, out=w)
     np.subtract(q, w, out=q)
 
 
-def _wrap_into(d: np.ndarray, bounds, out: np.ndarray) -> None:
+def _wrap_into(d: np.ndarray, bounds, out: np.ndarray, scratch: np.ndarray | None = None) -> None:
     """:func:`kinematics.joint_map.map_joint`'s wrap of ``d`` into ``out`` (which may be ``d``):
-    the same arithmetic, each conditional shift applied in place where its condition holds."""
+    the same arithmetic, each conditional shift applied in place where its condition holds
+    (``scratch``: a buffer of ``out``'s shape)."""
     if bounds is not None and -3 * math.pi < bounds[0] and bounds[1] <= 3 * math.pi:
         if out is not d:
             np.copyto(out, d)
         if bounds[1] > math.pi:
             mask = out > math.pi
             if mask.any():
-                _shift_where(out, mask, -TWO_PI)
+                _shift_where(out, mask, -TWO_PI, scratch)
         if bounds[0] <= -math.pi:
             mask = out <= -math.pi
             if mask.any():
-                _shift_where(out, mask, TWO_PI)
+                _shift_where(out, mask, TWO_PI, scratch)
     else:
         t = d - math.pi
         t *= 1.0 / TWO_PI
@@ -312,9 +313,9 @@ def _wrap_into(d: np.ndarray, bounds, out: np.ndarray) -> None:
         np.subtract(d, t, out=out)
 
 
-def _limit_into(JM: JointMap, j: int, q: np.ndarray):
+def _limit_into(JM: JointMap, j: int, q: np.ndarray, scratch: np.ndarray | None = None):
     """:func:`kinematics.joint_map.limit_joint` of ``q`` in place: the inside mask, or None
-    when every value is inside."""
+    when every value is inside (``scratch``: a buffer of ``q``'s shape)."""
     kind = JM.kind[j]
     if kind == 0:
         return None
@@ -323,9 +324,9 @@ def _limit_into(JM: JointMap, j: int, q: np.ndarray):
         above = q > hi
         below = q < lo                                # both of the unshifted values, as np.where's
         if above.any():
-            _shift_where(q, above, -TWO_PI)
+            _shift_where(q, above, -TWO_PI, scratch)
         if below.any():
-            _shift_where(q, below, TWO_PI)
+            _shift_where(q, below, TWO_PI, scratch)
     elif kind == 3:
         shifted, ok = limit_joint(JM, j, q)
         np.copyto(q, shifted)
@@ -501,7 +502,7 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
     if C.s5 > 0:
         np.arctan2(M23, M13, out=theta4)
     else:
-        np.arctan2(-M23, -M13, out=theta4)
+        np.arctan2(neg(M23, out=U[0]), neg(M13, out=B3[5]), out=theta4)
     with np.errstate(invalid="ignore", divide="ignore"):   # S5 = 0 rows are replaced below
         k5 = np.divide(C.s5, S5, out=B3[5])
         C4 = mul(M13, k5, out=B3[10])
@@ -550,8 +551,9 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
                 bounds = None
         if sg < 0:
             neg(d, out=d)
-        _wrap_into(d, bounds, d)
-        inj = _limit_into(JM, j, d)
+        scratch = B3[12] if j else U[0].reshape(1, 2, m)
+        _wrap_into(d, bounds, d, scratch)
+        inj = _limit_into(JM, j, d, scratch)
         qs[j] = d
         q_out[j][...] = d[:, :, None]
         if inj is not None:
@@ -570,13 +572,14 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
             neg(d, out=d)
         lo_b, hi_b = sorted((sg * (-math.pi - off), sg * (math.pi - off)))
         qa, qb = q_out[j][:, :, 0], q_out[j][:, :, 1]
-        _wrap_into(d, (lo_b, hi_b), qa)
-        ina = _limit_into(JM, j, qa)
+        scratch = B3[12]
+        _wrap_into(d, (lo_b, hi_b), qa, scratch)
+        ina = _limit_into(JM, j, qa, scratch)
         if j == 4:
             neg(d, out=d)
             if off:
                 sub(d, 2.0 * sg * off, out=d)        # s(-theta5 - off) = -q - 2 s off
-            _wrap_into(d, (-hi_b - 2.0 * sg * off, -lo_b - 2.0 * sg * off), qb)
+            _wrap_into(d, (-hi_b - 2.0 * sg * off, -lo_b - 2.0 * sg * off), qb, scratch)
         elif JM.kind[j] <= 1:   # np.where(qa > 0, qa - pi, qa + pi) = qa - (pi or pi - 2 pi = -pi, exactly)
             w = np.less_equal(qa, 0.0, out=le0)
             w = np.multiply(w, TWO_PI, out=qb)
@@ -584,7 +587,7 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
             sub(qa, w, out=qb)
         else:
             np.copyto(qb, wrap_pm_pi(qa))
-        inb = _limit_into(JM, j, qb)
+        inb = _limit_into(JM, j, qb, scratch)
         if ina is not None:
             wa &= ina
         if inb is not None:
