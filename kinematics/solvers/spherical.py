@@ -27,7 +27,9 @@ Decoupling (paper section 3): the wrist centre ``w`` depends on theta1..3 only.
 Every cosine and sine the later steps need comes from the arguments of the atan2 calls, not
 from ``cos``/``sin`` of the angles: per pose the batched solver evaluates 18 ``arctan2`` and 2
 ``arccos`` and no ``sin``/``cos`` (numpy's float64 ``sin``/``cos`` are not vectorised on the
-builds measured, 11-16 ns per element against 2.6-5 ns for ``arctan2``).
+builds measured, 11-16 ns per element against 2.6-5 ns for ``arctan2``). On the project's 2-core
+box numpy's ``arctan2`` calls the C library's at 21-34 ns per element: the 18 ``arctan2`` and 2
+``arccos`` alone were 56% of a batched ``ik()`` call's CPU time after issue 17's restructuring.
 
 Singularities (never NaN, never a silent jump):
 
