@@ -294,6 +294,10 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     (:func:`kinematics.solvers.spherical._solve_chunk`; ``math``'s atan2, acos, sqrt, cos and
     sin give the same floats as numpy's here, which ``tests/kinematics/test_single_paths.py``
     checks): the batched result of the pose, bit for bit (signed zeros aside), in plain floats.
+    The batched solver evaluates some of these expressions in an exactly equivalent form (a
+    factor of +-1 folded into a sign, ``x + (-y)`` as ``x - y``, a product shared by the two
+    elbows computed once, a conditional shift as ``q - w`` with ``w = +0.0`` where it does not
+    apply), which changes no float: a change there that does must be made here too.
 
     :func:`ik_single` is faster but rounds differently (it divides where the batched code
     multiplies by a reciprocal, ...): its joints agree to ~1e-11, further near a singularity.
