@@ -32,6 +32,30 @@ def fig17(x: float) -> str:
     return "0.0" if s in ("-0.0", "0.0") else s
 
 
+#: how a writer prints a number for :func:`fig17_text`: four decimals and an end mark
+F4 = "%.4f\x00"
+
+
+def fig17_text(text: str) -> str:
+    """``text`` whose numbers were all printed :data:`F4` (``"%.4f"`` and the end mark ``\\x00``;
+    a line of a program the writer builds, never a comment) with each number as :func:`fig17`
+    prints it, in a few passes over the whole text instead of a call per number. ``"%.4f" % x`` is
+    ``f"{round(x, 4):.4f}"`` (both round the exact binary value once, half to even); the mark
+    tells the four decimals' end, so that plain replacements drop the trailing zeros: ``.0000``
+    becomes ``.0`` (kept apart by a second mark; ``-0.0000`` becomes ``0.0``), then three, two
+    and one trailing zeros go (``.d000``, ``.dX00``, ``.ddX0`` with X not 0: what is left never ends
+    in a 0 but ``.0``)."""
+    return (text.replace("-0.0000\x00", "0.0\x01").replace(".0000\x00", ".0\x01")
+            .replace("000\x00", "").replace("00\x00", "").replace("0\x00", "")
+            .replace("\x00", "").replace("\x01", ""))
+
+
+def fixed6_text(text: str) -> str:
+    """``text`` whose numbers were printed ``"%.6f"`` (none right after a digit or before one)
+    with each as ``fixed(x, 6)`` prints it: its negative zeros ``-0.000000`` as ``0.000000``."""
+    return text.replace("-0.000000", "0.000000")
+
+
 def matrix_of_rpy_deg(rpy_deg) -> np.ndarray:
     """The rotation (3, 3) of Z-Y-X roll, pitch, yaw in degrees (``R = Rz(yaw) Ry(pitch) Rx(roll)``)."""
     from kinematics.transforms import rpy_to_matrix

@@ -12,6 +12,10 @@ _NUMF = r"(-?\d+(?:\.\d*)?(?:e[-+]?\d+)?)"
 _FRAME = re.compile(r"^// (tool \(flange -> TCP\)|work frame \(base -> work\)): X=" + _NUMF + r" Y=" + _NUMF
                     + r" Z=" + _NUMF + r" A=" + _NUMF + r" B=" + _NUMF + r" C=" + _NUMF + r"$")
 _MOVJ = re.compile(r"^MOVJ((?:\s+C[1-6]=-?\d+\.\d+)+)\s+FJ(\d+(?:\.\d+)?)\s+PL(\d+);$")
+#: a MOVJ of the six axes in order (what the writer writes for most moves): read without the
+#: general MOVJ's per-axis pass, to the same move
+_MOVJ6 = re.compile(r"^MOVJ" + "".join(rf"\s+C{a}=(-?\d+\.\d+)" for a in range(1, 7)) + r"\s+FJ(\d+(?:\.\d+)?)\s+PL(\d+);$")
+_AXIS = re.compile(r"C([1-6])=(-?\d+\.\d+)")
 _MOVL = re.compile(r"^MOVL\s+X=(-?\d+\.\d+)\s+Y=(-?\d+\.\d+)\s+Z=(-?\d+\.\d+)\s+A=(-?\d+\.\d+)\s+B=(-?\d+\.\d+)"
                    r"\s+C=(-?\d+\.\d+)\s+FL(\d+(?:\.\d+)?)\s+PL(\d+);$")
 
@@ -22,8 +26,16 @@ def parse(text: str) -> list:
     :class:`PostError` with the line number."""
     moves: list[JointMove | LinearMove] = []
     started = ended = False
+    movj6, movj, movl, nan = _MOVJ6.match, _MOVJ.match, _MOVL.match, float("nan")
     for n, raw in enumerate(text.splitlines(), 1):
         line = raw.strip()
+        if started and not ended:
+            m = movj6(line)
+            if m:
+                v = m.groups()
+                moves.append(JointMove((float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4]), float(v[5])),
+                                       float(v[6]), int(v[7]), None))
+                continue
         if not line or line.startswith("//"):
             continue
         if ended:
@@ -36,14 +48,14 @@ def parse(text: str) -> list:
             continue
         if not started:
             raise PostError(f"syntec line {n}: expected G90; first, got {line!r}")
-        m = _MOVJ.match(line)
+        m = movj(line)
         if m:
-            vals = dict((int(k), float(v)) for k, v in re.findall(r"C([1-6])=(-?\d+\.\d+)", m.group(1)))
+            vals = {int(k): float(v) for k, v in _AXIS.findall(m.group(1))}
             axes = tuple(sorted(k - 1 for k in vals))
-            joints = tuple(vals.get(a + 1, float("nan")) for a in range(6))
+            joints = tuple(vals.get(a + 1, nan) for a in range(6))
             moves.append(JointMove(joints, float(m.group(2)), int(m.group(3)), None if len(axes) == 6 else axes))
             continue
-        m = _MOVL.match(line)
+        m = movl(line)
         if m:
             v = [float(x) for x in m.groups()]
             moves.append(LinearMove(tuple(v[0:3]), tuple(v[3:6]), v[6], int(v[7])))  # type: ignore[arg-type]  # 3 values each: mypy types tuple() as tuple[float, ...]

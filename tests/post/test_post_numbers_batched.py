@@ -1,0 +1,37 @@
+"""The batched number formats the writers use (:func:`planner.post._numbers.fig17_text`,
+:func:`fixed6_text`) against the per-number formats they replace (:func:`fig17`, :func:`fixed`),
+on random numbers, halfway cases (k / 2^n), negative zeros, tiny, huge and non-finite values; and
+the Fig. 17 rule itself against hand-written strings."""
+
+import numpy as np
+
+from planner.post._numbers import F4, fig17, fig17_text, fixed, fixed6_text
+
+
+def _values():
+    rng = np.random.default_rng(20261225)
+    vals = [*rng.uniform(-400, 400, 20000), *rng.normal(0, 1e-4, 5000), *np.round(rng.uniform(-400, 400, 5000), 4),
+            *np.round(rng.uniform(-1, 1, 5000), 5), *(k / 2 ** n for n in range(1, 18) for k in range(-200, 200)),
+            *(k * s for k in range(0, 300) for s in (1e-4, -1e-4, 1e-3, -1e-2, 0.1, 10.0)),
+            0.0, -0.0, 5e-5, -5e-5, 4.99999e-5, -4.99999e-5, 1e20, -1e20, 1e300, float("nan"), float("inf"), float("-inf")]
+    return [float(v) for v in vals]
+
+
+def test_fig17_text_is_fig17_per_number():
+    vals = _values()
+    got = fig17_text(" ".join(("C1=" + F4 + ";") % v for v in vals)).split(" ")
+    assert got == [f"C1={fig17(v)};" for v in vals]
+
+
+def test_fixed6_text_is_fixed_per_number():
+    vals = _values()
+    got = fixed6_text("|".join("A1 %.6f," % v for v in vals)).split("|")
+    assert got == [f"A1 {fixed(v, 6)}," for v in vals]
+
+
+def test_fig17_text_by_hand():
+    # trailing zeros dropped, one decimal kept, no negative zero, half to even on the exact binary value
+    nums = [0.0, -0.0, -0.00004, 180.0, -38.533, 0.1227, 44.89821, 0.03125, -0.03125, 0.00015, 10.001, 1000.0, 0.5]
+    want = ["0.0", "0.0", "0.0", "180.0", "-38.533", "0.1227", "44.8982", "0.0312", "-0.0312", "0.0001", "10.001",
+            "1000.0", "0.5"]
+    assert fig17_text(" ".join(F4 % v for v in nums)).split(" ") == want
