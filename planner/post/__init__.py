@@ -267,7 +267,7 @@ def emit_checked_files(dialect: Dialect, program: Program) -> dict[str, str]:
             _check_duration(dialect, i, want, got)
         else:
             if (np.any(np.abs(np.subtract(want.xyz_mm, got.xyz_mm)) > PARSE_TOL_MM)
-                    or _turn_deg(want.rpy_deg, got.rpy_deg) > PARSE_TOL_DEG     # rotations, not angles: +-180 agree
+                    or _orientation_off(want.rpy_deg, got.rpy_deg)
                     or abs(want.fl_mm_s - got.fl_mm_s) > 1e-9 or want.pl != got.pl):
                 raise PostError(f"{dialect.name}: move {i} reads back as {got}, planned {want}")
             if got.config is None and program.robot is not None and want.joints_deg is not None and \
@@ -288,6 +288,21 @@ def _check_duration(dialect: Dialect, i: int, want, got) -> None:
     if want.duration_s is None or got.duration_s is None or \
             not lo - 1e-12 <= got.duration_s - want.duration_s <= dialect.DURATION_TOL_S + 1e-12:
         raise PostError(f"{dialect.name}: move {i} duration reads back as {got.duration_s} s, planned {want.duration_s} s")
+
+
+def _orientation_off(want_rpy, got_rpy) -> bool:
+    """A Cartesian target's orientation does not read back: the turn between the planned and the
+    read rotation is above ``PARSE_TOL_DEG`` (rotations, not angles: a reader that re-derives the
+    angles from a quaternion or a rotation vector, and +-180, agree) and some written angle is
+    more than ``PARSE_TOL_DEG`` (mod 360) from the plan's. The second clause holds a text to the
+    acceptance figure number by number, as the joints and the positions are: three angles each
+    rounded by up to h (Syntec's 4 decimals: h = 5e-5 deg) turn the Z-Y-X rotation by up to
+    h * sqrt(3 + 2 |sin pitch|) (the roll and yaw axes are sin(pitch) apart from parallel), 1.12e-4
+    deg near gimbal lock, so a correctly rounded Syntec MOVL could fail the turn alone."""
+    if not _turn_deg(want_rpy, got_rpy) > PARSE_TOL_DEG:
+        return False
+    return not all(abs((float(w) - float(g) + 180.0) % 360.0 - 180.0) <= PARSE_TOL_DEG
+                   for w, g in zip(want_rpy, got_rpy))
 
 
 def _turn_deg(rpy_a, rpy_b) -> float:
