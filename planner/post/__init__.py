@@ -18,6 +18,7 @@ name to :data:`DIALECTS`; the dialect tests (``tests/post/test_post_dialects.py`
 from __future__ import annotations
 
 import importlib
+import operator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -256,15 +257,21 @@ def emit_checked_files(dialect: Dialect, program: Program) -> dict[str, str]:
         _check_frames(dialect, program.frames, frames)
     if len(back) != len(program.moves):
         raise PostError(f"{dialect.name}: the program reads back {len(back)} moves, the plan has {len(program.moves)}")
+    tols = (PARSE_TOL_DEG,) * 6
     for i, (want, got) in enumerate(zip(program.moves, back)):
         if type(want) is not type(got):
             raise PostError(f"{dialect.name}: move {i} reads back as {type(got).__name__}, planned {type(want).__name__}")
         if isinstance(want, JointMove):
-            axes = want.only_axes if want.only_axes is not None else range(6)
             wj, gj = want.joints_deg, got.joints_deg      # (plain floats: 6 values are not worth an array)
-            if any(abs(wj[a] - gj[a]) > PARSE_TOL_DEG for a in axes) or abs(want.fj - got.fj) > 1e-9 or want.pl != got.pl:
+            if want.only_axes is None and len(wj) == len(gj) == 6:     # every axis: the same test as below, in C
+                off = any(map(operator.gt, map(abs, map(operator.sub, wj, gj)), tols))
+            else:
+                axes = want.only_axes if want.only_axes is not None else range(6)
+                off = any(abs(wj[a] - gj[a]) > PARSE_TOL_DEG for a in axes)
+            if off or abs(want.fj - got.fj) > 1e-9 or want.pl != got.pl:
                 raise PostError(f"{dialect.name}: move {i} reads back as {got}, planned {want}")
-            _check_duration(dialect, i, want, got)
+            if want.duration_s is not None or got.duration_s is not None:
+                _check_duration(dialect, i, want, got)
         else:
             if (np.any(np.abs(np.subtract(want.xyz_mm, got.xyz_mm)) > PARSE_TOL_MM)
                     or _orientation_off(want.rpy_deg, got.rpy_deg)

@@ -12,13 +12,38 @@ import numpy as np
 
 def fixed(x: float, nd: int) -> str:
     """``nd`` decimals, never a negative zero (``-0.000000`` -> ``0.000000``)."""
-    s = f"{float(x):.{nd}f}"
-    return s[1:] if s.startswith("-") and float(s) == 0 else s
+    s = "%.*f" % (nd, float(x))
+    return s[1:] if s[0] == "-" and not s.strip("-0.") else s      # "-0.000" strips to "", "-0.001" does not
 
 
 def shortest(x: float, trim: Literal["k", ".", "0", "-"] = "0") -> str:
-    """The shortest digits that read back to the same float (numpy's positional format), never a
-    negative zero; ``trim`` as in :func:`numpy.format_float_positional` ("0": keep ``.0``, "-": drop it)."""
+    """The shortest digits that read back to the same float (numpy's positional format,
+    ``numpy.format_float_positional(x, unique=True, trim=trim)``), never a negative zero; ``trim``
+    as numpy's ("0": keep ``.0``, "-": drop it, "." and "k": keep the point). Built from
+    ``repr(x)``, whose digits are the same (the shortest round-trip digits, the nearest of them;
+    tests/post/test_post_numbers_batched.py compares the two on random bit patterns), written
+    out without an exponent: a tenth of numpy's cost."""
+    r = repr(float(x))
+    if "e" in r:
+        mant, _, e = r.partition("e")
+        sign = "-" if mant[0] == "-" else ""
+        ip, _, fp = mant.lstrip("-").partition(".")
+        digits, point = ip + fp, len(ip) + int(e)
+        if point <= 0:
+            r = f"{sign}0.{'0' * -point}{digits}"
+        elif point >= len(digits):
+            r = f"{sign}{digits}{'0' * (point - len(digits))}.0"
+        else:
+            r = f"{sign}{digits[:point]}.{digits[point:]}"
+    elif r[-1] in "fn":          # inf, -inf, nan: numpy's words too
+        return r
+    if r.endswith(".0") and trim != "0":
+        r = r[:-1] if trim in ".k" else r[:-2]
+    return r[1:] if r[0] == "-" and float(r) == 0 else r
+
+
+def _shortest_numpy(x: float, trim: Literal["k", ".", "0", "-"] = "0") -> str:
+    """:func:`shortest` by numpy (the definition; the tests hold :func:`shortest` to it)."""
     s = np.format_float_positional(float(x), unique=True, trim=trim)
     return s[1:] if s.startswith("-") and float(s) == 0 else s
 
@@ -50,9 +75,16 @@ def fig17_text(text: str) -> str:
             .replace("\x00", "").replace("\x01", ""))
 
 
+def fixed_text(text: str, nd: int) -> str:
+    """``text`` whose numbers were all printed ``"%.<nd>f"`` (the same ``nd`` for all; none right
+    after a digit or before one) with each as ``fixed(x, nd)`` prints it: its negative zeros
+    (``-0.000000``) without the sign, in one pass."""
+    zero = "0." + "0" * nd if nd else "0"
+    return text.replace("-" + zero, zero)
+
+
 def fixed6_text(text: str) -> str:
-    """``text`` whose numbers were printed ``"%.6f"`` (none right after a digit or before one)
-    with each as ``fixed(x, 6)`` prints it: its negative zeros ``-0.000000`` as ``0.000000``."""
+    """:func:`fixed_text` with 6 decimals."""
     return text.replace("-0.000000", "0.000000")
 
 
@@ -106,6 +138,8 @@ def identifier(name: str, max_chars: int | None = None, *, letter_first: bool = 
 def name_part(name: str | None) -> str:
     """``name`` as a part of an identifier: every character but ASCII letters, digits and ``_`` a
     ``_``, none at either end; ``""`` for None."""
+    if not name:
+        return ""
     return re.sub(r"[^A-Za-z0-9_]", "_", str(name or "")).strip("_")
 
 

@@ -123,7 +123,7 @@ def _read(text: str) -> tuple[list, Frames]:
             if not t:
                 raise PostError(f"abb line {n}: {what} is not a jointtarget [[j1,..,j6],[9E+09 x 6]] (six robot "
                                 f"axes in degrees, no external axes): {line!r}")
-            j = tuple(float(x) for x in t.groups())
+            j = tuple(map(float, t.groups()))
             if not all(math.isfinite(x) for x in j):
                 raise PostError(f"abb line {n}: {what}: joint values {list(j)} are not finite")
             return j

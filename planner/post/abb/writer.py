@@ -10,7 +10,7 @@ import re
 import numpy as np
 
 from .. import Frames, JointMove, LinearMove, PostError, Program, checked_frames, planned_joints
-from .._numbers import fixed, numbered, quat_of_rpy_deg, shortest
+from .._numbers import fixed, fixed6_text, fixed_text, numbered, quat_of_rpy_deg, shortest
 from .config import confdata, wrist_singular
 from .syntax import NO_EXTAX, RAPID_NAME_CHARS, RAPID_RESERVED_WORDS, rapid_name
 
@@ -20,6 +20,10 @@ DEFAULT_TOOL_MASS_KG = 1.0
 _QUAT_DECIMALS, _MM_DECIMALS = 12, 6
 #: decimals of a move's time ``\T`` (s): round-off <= 5e-7 s, inside ``Abb.DURATION_TOL_S`` = 1e-6 s
 _DURATION_DECIMALS = 6
+#: a jointtarget's six axes, ``fixed(v, 6)`` each once :func:`fixed6_text` has passed
+_JOINTS = ",".join(["%.6f"] * 6)
+#: a robtarget's position (``fixed(v, 6)``) and quaternion (``fixed(v, 12)``), with :func:`fixed_text`
+_XYZ, _QUAT = ",".join(["%.6f"] * 3), ",".join(["%.12f"] * 4)
 #: the name of the return home's jointtarget (a JointMove with ``only_axes`` and no name)
 HOME_TARGET = "jhome"
 
@@ -167,6 +171,8 @@ def emit(program: Program) -> str:
     conf = None                # the ConfL state written so far: None, "On" or "Off"
     written = {"On": 0, "Off": 0}   # MoveL with confdata, MoveL without (no planned joints or robot)
     timed = 0                  # moves with a \T (a planned duration)
+    fj_names: dict = {}        # fj -> its speeddata's name, fl -> its name (a program repeats a few feeds)
+    fl_names: dict = {}
     for i, m in enumerate(program.moves):
         if not isinstance(m, (JointMove, LinearMove)):
             raise PostError(f"abb: cannot emit {type(m).__name__}")
@@ -175,17 +181,20 @@ def emit(program: Program) -> str:
         zone = "fine"
         if m.pl > 0:
             zone = f"zpl{int(m.pl)}"
-            p = int(m.pl)
-            zones[zone] = (f"[FALSE, {p}, {_short(p * 3 / 2)}, {_short(p * 3 / 2)}, {_short(p * 3 / 20)}, "
-                           f"{_short(p * 3 / 2)}, {_short(p * 3 / 20)}]")
+            if zone not in zones:          # a function of the name: the first move that uses it writes it
+                p = int(m.pl)
+                zones[zone] = (f"[FALSE, {p}, {_short(p * 3 / 2)}, {_short(p * 3 / 2)}, {_short(p * 3 / 20)}, "
+                               f"{_short(p * 3 / 2)}, {_short(p * 3 / 20)}]")
         if isinstance(m, JointMove):
-            if len(m.joints_deg) != 6 or not all(math.isfinite(v) for v in m.joints_deg):
+            if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"abb: move {i}: needs six finite joint values, got {m.joints_deg}")
             if not m.fj > 0:
                 raise PostError(f"abb: move {i}: fj {m.fj} must be positive")
-            sp = _name_of("vfj", m.fj)
-            speeds[sp] = f"[{_short(50 * m.fj)}, {_short(5 * m.fj)}, 5000, 1000]"
-            j = ",".join(_f(v) for v in m.joints_deg)
+            sp = fj_names.get(m.fj)
+            if sp is None:                 # the speed's name and data are functions of fj (shortest digits)
+                sp = fj_names[m.fj] = _name_of("vfj", m.fj)
+                speeds[sp] = f"[{_short(50 * m.fj)}, {_short(5 * m.fj)}, 5000, 1000]"
+            j = fixed6_text(_JOINTS % tuple(float(v) for v in m.joints_deg))
             t = _time_arg(i, m)
             timed += bool(t)
             targets.append(f"LOCAL CONST jointtarget {names[i]} := [[{j}],{NO_EXTAX}];")
@@ -200,10 +209,12 @@ def emit(program: Program) -> str:
             if conf != state:
                 body.append(f"ConfL \\{state};")
                 conf = state
-            sp = _name_of("vfl", m.fl_mm_s)
-            speeds[sp] = f"[{_short(m.fl_mm_s)}, 500, 5000, 1000]"
-            xyz = ",".join(_f(v) for v in m.xyz_mm)
-            q = ",".join(_f(v, 12) for v in quat_of_rpy_deg(m.rpy_deg))
+            sp = fl_names.get(m.fl_mm_s)
+            if sp is None:
+                sp = fl_names[m.fl_mm_s] = _name_of("vfl", m.fl_mm_s)
+                speeds[sp] = f"[{_short(m.fl_mm_s)}, 500, 5000, 1000]"
+            xyz = fixed6_text(_XYZ % tuple(float(v) for v in m.xyz_mm))
+            q = fixed_text(_QUAT % tuple(float(v) for v in quat_of_rpy_deg(m.rpy_deg)), 12)
             cft = ",".join(str(int(c)) for c in cf)
             t = _time_arg(i, m)
             timed += bool(t)

@@ -168,7 +168,7 @@ def _read(text: str):
             ma, mb = _JPOS[0].match(a), _JPOS[1].match(b)
             if not (ma and mb):
                 raise PostError(f"fanuc line {n3 if not ma else n4}: not J1..J6 joint values: {(a if not ma else b)!r}")
-            points[k] = ("J", tuple(float(v) for v in ma.groups() + mb.groups()))
+            points[k] = ("J", tuple(map(float, ma.groups() + mb.groups())))
         elif mc := _CONFIG.match(mu.group(3)):
             ma, mb = _XYZ.match(a), _WPR.match(b)
             if not (ma and mb):
@@ -177,7 +177,7 @@ def _read(text: str):
             cfg: tuple | None = (g[0], g[1], g[2], int(g[3]), int(g[4]), int(g[5]))
             if claimed is None and cfg == PLACEHOLDER_CONFIG:   # a program without a plan: nothing stated
                 cfg = None
-            points[k] = ("L", tuple(float(v) for v in ma.groups()), tuple(float(v) for v in mb.groups()), cfg)
+            points[k] = ("L", tuple(map(float, ma.groups())), tuple(map(float, mb.groups())), cfg)
         else:
             raise PostError(f"fanuc line {n2}: expected 'UF : <n>, UT : <m>,' (and CONFIG '<F|N> <U|D> <T|B>, t1, t4, t6' "
                              f"for a Cartesian P): {uf!r}")

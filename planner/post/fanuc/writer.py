@@ -144,7 +144,7 @@ def emit(program: Program, name_positions: bool = True) -> str:
         ref, head = (f"P[{k}]", f"P[{k}]{{") if names is None else \
             (f"P[{k}:{names[i]}]", f'P[{k}:"{names[i]}"]{{')
         if isinstance(m, JointMove):
-            if len(m.joints_deg) != 6 or not all(math.isfinite(v) for v in m.joints_deg):
+            if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"fanuc: move {i}: needs six finite joint values, got {m.joints_deg}")
             if not float(m.fj).is_integer() or not 1 <= m.fj <= 100:
                 raise PostError(f"fanuc: move {i}: fj {m.fj:g} is not an integer percent 1..100 "

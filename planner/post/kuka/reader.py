@@ -4,6 +4,7 @@ parameters, strictly, every error naming its line (the facts and the format:
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 
@@ -71,8 +72,11 @@ class _Read:
     end_line: int
 
 
+@functools.lru_cache(maxsize=1)
 def _read(text: str) -> _Read:
-    """Every line, strictly (:meth:`parse`); frame lines only before the first motion, once each."""
+    """Every line, strictly (:meth:`parse`); frame lines only before the first motion, once each.
+    The last text's reading is kept (the same text is read three times in a row: the motion
+    parameters' check, the moves and the frames); its callers only read it."""
     moves: list[JointMove | LinearMove | _Ref] = []
     frames: dict = {}
     motion: dict = {}
@@ -81,6 +85,7 @@ def _read(text: str) -> _Read:
     first_motion = None
     end_line = 0
     vel_axis: dict[int, int] = {}
+    ptp_speeds: set | None = None       # {$VEL_AXIS[1..6]} as the next PTP sees them (None: to compute)
     cptp = vel_cp = cdis = None
 
     def stated(store: dict, key: str, what: str, kind: str, n: int, value) -> None:
@@ -118,35 +123,41 @@ def _read(text: str) -> _Read:
             ended = True
             end_line = n
             continue
-        if m := _VEL_AXIS.match(line):
-            vel_axis[int(m.group(1))] = int(m.group(2))
-        elif m := _CPTP.match(line):
-            cptp = int(m.group(1))
-        elif m := _VEL_CP.match(line):
-            vel_cp = float(m.group(1))
-        elif m := _CDIS.match(line):
-            cdis = int(m.group(1))
-        elif m := _FRAME_VAR.match(line):
-            frame(m.group(1), n, tuple(float(v) for v in m.groups()[1:]))
-        elif m := _LOAD_M.match(line):
-            frame("LOAD.M", n, float(m.group(1)))
-        elif m := _LOAD_CM.match(line):
-            frame("LOAD.CM", n, tuple(float(v) for v in m.groups()))
-        elif m := _ORI_TYPE.match(line):
-            if m.group(1) not in ORI_TYPES:
-                raise PostError(f"kuka line {n}: $ORI_TYPE {m.group(1)} is not one of {', '.join(ORI_TYPES)}")
-            motion_param("ORI_TYPE", n, m.group(1))
-        elif m := _MOTION_REAL.match(line):
-            v = float(m.group(2))
-            if not v > 0:
-                raise PostError(f"kuka line {n}: ${m.group(1)} {m.group(2)} must be > 0")
-            motion_param(m.group(1), n, v)
-        elif m := _ACC_AXIS.match(line):
-            pct = int(m.group(2))
-            if not 1 <= pct <= 100:
-                raise PostError(f"kuka line {n}: $ACC_AXIS[{m.group(1)}] = {pct} is not an INT percent 1..100")
-            motion_param(f"ACC_AXIS[{m.group(1)}]", n, pct)
-        elif (m := _PTP.match(line)) or (m := _LIN.match(line)) or (m := _NAMED.match(line)):
+        if line[:4] not in ("PTP ", "LIN "):     # an init statement (none starts so)
+            if m := _VEL_AXIS.match(line):
+                vel_axis[int(m.group(1))] = int(m.group(2))
+                ptp_speeds = None
+            elif m := _CPTP.match(line):
+                cptp = int(m.group(1))
+            elif m := _VEL_CP.match(line):
+                vel_cp = float(m.group(1))
+            elif m := _CDIS.match(line):
+                cdis = int(m.group(1))
+            elif m := _FRAME_VAR.match(line):
+                frame(m.group(1), n, tuple(map(float, m.groups()[1:])))
+            elif m := _LOAD_M.match(line):
+                frame("LOAD.M", n, float(m.group(1)))
+            elif m := _LOAD_CM.match(line):
+                frame("LOAD.CM", n, tuple(map(float, m.groups())))
+            elif m := _ORI_TYPE.match(line):
+                if m.group(1) not in ORI_TYPES:
+                    raise PostError(f"kuka line {n}: $ORI_TYPE {m.group(1)} is not one of {', '.join(ORI_TYPES)}")
+                motion_param("ORI_TYPE", n, m.group(1))
+            elif m := _MOTION_REAL.match(line):
+                v = float(m.group(2))
+                if not v > 0:
+                    raise PostError(f"kuka line {n}: ${m.group(1)} {m.group(2)} must be > 0")
+                motion_param(m.group(1), n, v)
+            elif m := _ACC_AXIS.match(line):
+                pct = int(m.group(2))
+                if not 1 <= pct <= 100:
+                    raise PostError(f"kuka line {n}: $ACC_AXIS[{m.group(1)}] = {pct} is not an INT percent 1..100")
+                motion_param(f"ACC_AXIS[{m.group(1)}]", n, pct)
+            else:
+                raise PostError(f"kuka line {n}: not a DEF/$TOOL/$BASE/$LOAD/$ORI_TYPE/$VEL/$ACC/$ACC_AXIS/$VEL_AXIS/"
+                                f"$APO/PTP/LIN/END line: {line!r}")
+            continue
+        if (m := _PTP.match(line)) or (m := _LIN.match(line)) or (m := _NAMED.match(line)):
             kind = line[:3]
             pl: int
             tail = m.group(m.re.groups)                      # " C_PTP" / " C_DIS" / None, the last group
@@ -154,7 +165,9 @@ def _read(text: str) -> _Read:
                 raise PostError(f"kuka line {n}: {kind} with{tail}: the program approximates a PTP with C_PTP "
                                 "and a LIN with C_DIS")
             if kind == "PTP":
-                speeds = {vel_axis.get(a) for a in range(1, 7)}
+                if ptp_speeds is None:
+                    ptp_speeds = {vel_axis.get(a) for a in range(1, 7)}
+                speeds = set(ptp_speeds)
                 if len(speeds) != 1 or None in speeds:
                     raise PostError(f"kuka line {n}: PTP with $VEL_AXIS[1..6] not all set to one value: {vel_axis}")
                 if tail and cptp is None:
@@ -169,7 +182,7 @@ def _read(text: str) -> _Read:
             if m.re is _NAMED:
                 moves.append(_Ref(n, kind, m.group(2), speed, pl))
             elif kind == "PTP":
-                moves.append(JointMove(tuple(float(v) for v in m.groups()[:6]), speed, pl))
+                moves.append(JointMove(tuple(map(float, m.groups()[:6])), speed, pl))
             else:
                 moves.append(_linear(m, f"kuka line {n}", speed, pl))
             first_motion = first_motion or n
@@ -257,7 +270,7 @@ def parse(text: str, data: str | None = None) -> list:
         if mv.kind == "PTP":
             if not (m := _E6AXIS.match(agg)):
                 raise PostError(f"kuka .dat line {dn}: not an E6AXIS aggregate the planner writes: {agg!r}")
-            moves.append(JointMove(tuple(float(v) for v in m.groups()), mv.speed, mv.pl))
+            moves.append(JointMove(tuple(map(float, m.groups())), mv.speed, mv.pl))
         else:
             if not (m := _E6POS.match(agg)):
                 raise PostError(f"kuka .dat line {dn}: not an E6POS aggregate the planner writes: {agg!r}")

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from .. import Frames, JointMove, LinearMove, PostError, Program, checked_frames, planned_joints
-from .._numbers import fixed, identifier, name_part, shortest
+from .._numbers import fixed, fixed6_text, identifier, name_part, shortest
 from .config import status_turn
 from .motion import MOTION_DIGITS, MOTION_REALS, motion_params
 
@@ -20,6 +20,10 @@ FRAME_DECIMALS = 9
 #: below this cos(B) (B within 1e-12 rad of +-90 deg, gimbal lock) A takes the whole turn about z
 #: and C = 0; the angles are then exact to this many rad (the threshold of ``matrix_to_rpy``)
 GIMBAL_COS_B = 1e-12
+
+
+#: an E6AXIS's six axes, ``fixed(v, 6)`` each once :func:`fixed6_text` has passed
+_E6AXIS = ", ".join(f"A{a} %.6f" for a in range(1, 7))
 
 
 def _f(x: float) -> str:
@@ -150,7 +154,7 @@ def emit(program: Program) -> str:
     start: tuple[float, ...] | None = None   # the joints (deg) the controller is at before move i, when known
     for i, m in enumerate(program.moves):
         if isinstance(m, JointMove):
-            if len(m.joints_deg) != 6 or not all(math.isfinite(v) for v in m.joints_deg):
+            if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"kuka: move {i}: needs six finite joint values, got {m.joints_deg}")
             fj = _int_percent(m.fj, "fj", i)
             if not 0 <= m.pl <= 100:
@@ -194,9 +198,10 @@ def emit_data(program: Program) -> str:
     lines = [f"DEFDAT {name}", f"; the targets of {name}.src, one per move, written by sixr-planner"]
     for i, m in enumerate(program.moves):
         if isinstance(m, JointMove):
-            if len(m.joints_deg) != 6 or not all(math.isfinite(v) for v in m.joints_deg):
+            if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"kuka: move {i}: needs six finite joint values, got {m.joints_deg}")
-            axes = ", ".join(f"A{a + 1} {_f(m.joints_deg[a])}" for a in range(6))
+            j = m.joints_deg
+            axes = fixed6_text(_E6AXIS % (float(j[0]), float(j[1]), float(j[2]), float(j[3]), float(j[4]), float(j[5])))
             lines.append(f"DECL E6AXIS {names[i]}={{{axes}}}")
         elif isinstance(m, LinearMove):
             vals = [*m.xyz_mm, *m.rpy_deg]

@@ -94,7 +94,7 @@ def emit(program: Program) -> str:
     lines += [f"  {ln}" for ln in (_frame_lines(program.frames) if framed else [f"# {_NO_FRAMES}"])]  # type: ignore[arg-type]  # framed: frames is not None
     for i, m in enumerate(program.moves):
         if isinstance(m, JointMove):
-            if len(m.joints_deg) != 6 or not all(math.isfinite(v) for v in m.joints_deg):
+            if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"ur: move {i}: needs six finite joint values, got {m.joints_deg}")
             if not m.fj > 0:
                 raise PostError(f"ur: move {i}: fj {m.fj} must be positive")
