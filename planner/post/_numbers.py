@@ -75,12 +75,14 @@ def fig17_text(text: str) -> str:
             .replace("\x00", "").replace("\x01", ""))
 
 
-def fixed_text(text: str, nd: int) -> str:
+def fixed_text(text: str, nd: int, padded: bool = False) -> str:
     """``text`` whose numbers were all printed ``"%.<nd>f"`` (the same ``nd`` for all; none right
     after a digit or before one) with each as ``fixed(x, nd)`` prints it: its negative zeros
-    (``-0.000000``) without the sign, in one pass."""
+    (``-0.000000``) without the sign, in one pass. ``padded``: the numbers were printed
+    right-aligned in fields wider than a negative zero (``"%14.6f"``, as ``f"{fixed(x, 6):>14}"``),
+    so the sign becomes a space."""
     zero = "0." + "0" * nd if nd else "0"
-    return text.replace("-" + zero, zero)
+    return text.replace("-" + zero, (" " if padded else "") + zero)
 
 
 def fixed6_text(text: str) -> str:

@@ -65,3 +65,10 @@ def test_fixed_text_is_fixed_per_number():
     vals = _values()
     for nd in (0, 3, 12):
         assert fixed_text("|".join(f"q%.{nd}f]" % v for v in vals), nd).split("|") == [f"q{fixed(v, nd)}]" for v in vals]
+
+
+def test_fixed_text_padded_is_the_right_aligned_fixed():
+    from planner.post._numbers import fixed_text
+    vals = _values()
+    got = fixed_text("|".join("J1=%14.6f deg" % v for v in vals), 6, padded=True).split("|")
+    assert got == [f"J1={fixed(v, 6):>14} deg" for v in vals]

@@ -4,6 +4,8 @@ facts and the format: :mod:`planner.post.abb`)."""
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import re
 
@@ -44,17 +46,21 @@ _ROBV = re.compile(r"^\[\[" + ",".join([_N] * 3) + r"\],\[" + ",".join([_N] * 4)
 
 def parse(text: str) -> list:
     """The module's moves (targets resolved, package docstring)."""
-    return _read(text)[0]
+    return list(_read(text)[0])
 
 
 def parse_frames(text: str) -> Frames:
     """The tooldata and wobjdata the module declares, as :class:`Frames` (``T_base_work`` =
     uframe @ oframe); a module without them is a :class:`PostError`."""
-    return _read(text)[1]
+    fr = _read(text)[1]
+    return dataclasses.replace(fr, T_flange_tcp=fr.T_flange_tcp.copy(), T_base_work=fr.T_base_work.copy())
 
 
+@functools.lru_cache(maxsize=1)
 def _read(text: str) -> tuple[list, Frames]:
-    """Every move and the declared frames, strictly (the package docstring)."""
+    """Every move and the declared frames, strictly (the package docstring). The last text's
+    reading is kept (the parse-back reads the moves, then the frames of the same text); the
+    public functions hand out copies of it."""
     from kinematics.errors import KinematicsError
     from kinematics.transforms import make_transform, quat_to_matrix
     moves: list[JointMove | LinearMove] = []

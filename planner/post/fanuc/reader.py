@@ -4,6 +4,7 @@ error naming its line (the facts and the format: :mod:`planner.post.fanuc`)."""
 
 from __future__ import annotations
 
+import functools
 import re
 
 from .. import Frames, JointMove, LinearMove, PostError
@@ -27,7 +28,7 @@ _WPR = re.compile(r"^" + r",\s*".join(rf"{k} =\s*({NUM}) deg" for k in "WPR") + 
 
 def parse(text: str) -> list:
     """The moves of the ``.ls`` text, strictly (every error names its line)."""
-    return _read(text)[0]
+    return list(_read(text)[0])
 
 
 def parse_frames(text: str) -> Frames | None:
@@ -41,12 +42,15 @@ def parse_frames(text: str) -> Frames | None:
         if other not in blocks:
             raise PostError(f"fanuc line {blocks[kind][0]}: the program states {kind}[{blocks[kind][1]}] "
                             f"but no {other} values")
-    return Frames(T_flange_tcp=blocks["UTOOL"][2], T_base_work=blocks["UFRAME"][2],
+    return Frames(T_flange_tcp=blocks["UTOOL"][2].copy(), T_base_work=blocks["UFRAME"][2].copy(),
                   tool_number=selected["UTOOL_NUM"][1], frame_number=selected["UFRAME_NUM"][1])
 
 
+@functools.lru_cache(maxsize=1)
 def _read(text: str):
-    """(moves, {"UFRAME_NUM"/"UTOOL_NUM": (line, number)}, {"UTOOL"/"UFRAME": (line, number, T)})."""
+    """(moves, {"UFRAME_NUM"/"UTOOL_NUM": (line, number)}, {"UTOOL"/"UFRAME": (line, number, T)}).
+    The last text's reading is kept (the parse-back reads the moves, then the frames of the same
+    text); its callers hand out copies."""
     lines = text.splitlines()
     sections: dict[str, int] = {}
     for n, raw in enumerate(lines, 1):

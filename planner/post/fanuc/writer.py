@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import (FRAME_TOL_M, FRAME_TOL_RAD, Frames, JointMove, LinearMove, PostError, Program, checked_frames,
                 planned_joints)
-from .._numbers import fixed, identifier, mm_deg_of_transform, name_part, numbered
+from .._numbers import fixed, fixed_text, identifier, mm_deg_of_transform, name_part, numbered
 from .config import configuration
 from .syntax import (CONFIG_REMARK, FEED_REMARK, FRAME_HEAD, PLACEHOLDER_CONFIG, POSITION_COMMENT_CHARS, SEC_MAX_S,
                      SEC_STEP_S, reads_as_data)
@@ -20,6 +20,11 @@ from .syntax import (CONFIG_REMARK, FEED_REMARK, FRAME_HEAD, PLACEHOLDER_CONFIG,
 LS_DATE = "DATE 24-01-01  TIME 00:00:00"
 #: decimals of the frame values in the remark lines (package docstring, Numbers)
 FRAME_DECIMALS = 9
+#: a position's value lines, each number ``f"{fixed(v, 6):>14}"`` once :func:`fixed_text` has passed
+_J123 = "\tJ1=%14.6f deg,\tJ2=%14.6f deg,\tJ3=%14.6f deg,"
+_J456 = "\tJ4=%14.6f deg,\tJ5=%14.6f deg,\tJ6=%14.6f deg"
+_XYZ = "\tX =%14.6f  mm,\tY =%14.6f  mm,\tZ =%14.6f  mm,"
+_WPR = "\tW =%14.6f deg,\tP =%14.6f deg,\tR =%14.6f deg"
 #: longest remark text after the ``!``
 REMARK_CHARS = 32
 
@@ -153,9 +158,9 @@ def emit(program: Program, name_positions: bool = True) -> str:
                 mn.append(f"J {ref} {int(m.fj)}% {_term(m.pl, i)}")
             else:
                 mn += [f"{FEED_REMARK}{int(m.fj)}%", f"J {ref} {sec_text(m.duration_s, i)}sec {_term(m.pl, i)}"]
-            j = [f"J{a + 1}={_f(v):>14} deg" for a, v in enumerate(m.joints_deg)]
-            pos.append([head, "   GP1:", "\t" + ufut, "\t" + ",\t".join(j[:3]) + ",",
-                        "\t" + ",\t".join(j[3:]), "};"])
+            j = tuple(float(v) for v in m.joints_deg)
+            pos.append([head, "   GP1:", "\t" + ufut, fixed_text(_J123 % j[:3], 6, padded=True),
+                        fixed_text(_J456 % j[3:], 6, padded=True), "};"])
         elif isinstance(m, LinearMove):
             if not float(m.fl_mm_s).is_integer() or not m.fl_mm_s >= 1:
                 raise PostError(f"fanuc: move {i}: fl {m.fl_mm_s:g} mm/s is not a positive integer (TP mm/sec)")
@@ -167,8 +172,8 @@ def emit(program: Program, name_positions: bool = True) -> str:
             (x, y, z), (w, p, r) = m.xyz_mm, m.rpy_deg
             cfg = config_text(configs[i] if configs is not None else PLACEHOLDER_CONFIG)
             pos.append([head, "   GP1:", f"\t{ufut}\t\tCONFIG : {cfg},",
-                        f"\tX ={_f(x):>14}  mm,\tY ={_f(y):>14}  mm,\tZ ={_f(z):>14}  mm,",
-                        f"\tW ={_f(w):>14} deg,\tP ={_f(p):>14} deg,\tR ={_f(r):>14} deg", "};"])
+                        fixed_text(_XYZ % (float(x), float(y), float(z)), 6, padded=True),
+                        fixed_text(_WPR % (float(w), float(p), float(r)), 6, padded=True), "};"])
         else:
             raise PostError(f"fanuc: cannot emit {type(m).__name__}")
     lines = [f"/PROG  {tp_name(program.name)}", "/ATTR", "OWNER\t\t= MNEDITOR;", 'COMMENT\t\t= "sixr-planner";',

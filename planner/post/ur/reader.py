@@ -4,6 +4,7 @@ script states, every error naming its line (the facts and the format: :mod:`plan
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from typing import Any
@@ -42,11 +43,14 @@ def _t(t: str | None, n: int) -> float | None:
     return v if v > 0 else None
 
 
+@functools.lru_cache(maxsize=1)
 def _read(text: str) -> tuple[list, dict, int]:
     """Moves, frame statements ``{"tcp"|"payload"|"work": (line, values)}`` and the line
     that needs the frames (the first motion, else ``end``). Strict: a frame statement
     after the first motion or stated twice, a ``pose_trans(work, ..)`` without ``work``
-    or a plain movel with it, is a :class:`PostError` naming the line."""
+    or a plain movel with it, is a :class:`PostError` naming the line. The last text's reading is
+    kept (the parse-back reads the moves, then the frames of the same text); its callers hand out
+    copies."""
     moves = []
     frames: dict = {}
     first_motion = end_line = 0
@@ -111,7 +115,7 @@ def _motion(line: str, n: int, have_work: bool):
 
 def parse(text: str) -> list:
     """The moves; a movel's target in the work frame (the ``p[..]`` of ``pose_trans(work, ..)``)."""
-    return _read(text)[0]
+    return list(_read(text)[0])
 
 
 def parse_frames(text: str) -> Frames | None:

@@ -9,13 +9,16 @@ import math
 import numpy as np
 
 from .. import Frames, JointMove, LinearMove, PostError, Program, checked_frames
-from .._numbers import fixed, identifier, matrix_of_rpy_deg, shortest
+from .._numbers import fixed, fixed_text, identifier, matrix_of_rpy_deg, shortest
 from .syntax import MOVEL_A_M_S2, NOMINAL_A_RAD_S2, NOMINAL_V_RAD_S, WORK, pose_of_transform, rotvec_of_matrix
 
 #: decimals of lengths (m) and joint angles (rad), and of rotation vectors (rad)
 LENGTH_DECIMALS, ROTVEC_DECIMALS = 10, 12
 #: decimals of a stated move time t= (s): 1e-6 s, half of it the most a written time is off
 DURATION_DECIMALS = 6
+
+#: a movej's six joints (rad), ``fixed(v, LENGTH_DECIMALS)`` each once :func:`fixed_text` has passed
+_Q = ", ".join([f"%.{LENGTH_DECIMALS}f"] * 6)
 
 _NO_FRAMES = "no tool and work frame given: the cell's active TCP applies and the movel targets are in the base frame"
 _FRAMES_SAY = (f"set_tcp = the tool (flange -> TCP), {WORK} = the work frame (base -> work); "
@@ -92,16 +95,20 @@ def emit(program: Program) -> str:
     lines += [f"  # {c}" for c in program.comments]
     framed = program.frames is not None
     lines += [f"  {ln}" for ln in (_frame_lines(program.frames) if framed else [f"# {_NO_FRAMES}"])]  # type: ignore[arg-type]  # framed: frames is not None
+    joint_av: dict = {}          # fj -> the movej's a and v
     for i, m in enumerate(program.moves):
         if isinstance(m, JointMove):
             if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"ur: move {i}: needs six finite joint values, got {m.joints_deg}")
             if not m.fj > 0:
                 raise PostError(f"ur: move {i}: fj {m.fj} must be positive")
-            q = ", ".join(_f(math.radians(v)) for v in m.joints_deg)
-            a = _short(m.fj * NOMINAL_A_RAD_S2 / 100)
-            v = _short(m.fj * NOMINAL_V_RAD_S / 100)
-            lines.append(f"  movej([{q}], a={a}, v={v}{_time(m.duration_s, i)}, r={_blend(m.pl, i)})")
+            j = m.joints_deg
+            q = fixed_text(_Q % (math.radians(j[0]), math.radians(j[1]), math.radians(j[2]), math.radians(j[3]),
+                                 math.radians(j[4]), math.radians(j[5])), LENGTH_DECIMALS)
+            av = joint_av.get(m.fj)
+            if av is None:           # functions of fj: once per feed
+                av = joint_av[m.fj] = (_short(m.fj * NOMINAL_A_RAD_S2 / 100), _short(m.fj * NOMINAL_V_RAD_S / 100))
+            lines.append(f"  movej([{q}], a={av[0]}, v={av[1]}{_time(m.duration_s, i)}, r={_blend(m.pl, i)})")
         elif isinstance(m, LinearMove):
             if not m.fl_mm_s > 0:
                 raise PostError(f"ur: move {i}: fl {m.fl_mm_s} mm/s must be positive")
