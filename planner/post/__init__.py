@@ -258,6 +258,7 @@ def emit_checked_files(dialect: Dialect, program: Program) -> dict[str, str]:
     if len(back) != len(program.moves):
         raise PostError(f"{dialect.name}: the program reads back {len(back)} moves, the plan has {len(program.moves)}")
     tols = (PARSE_TOL_DEG,) * 6
+    turns = _turns_deg(program.moves, back)
     for i, (want, got) in enumerate(zip(program.moves, back)):
         if type(want) is not type(got):
             raise PostError(f"{dialect.name}: move {i} reads back as {type(got).__name__}, planned {type(want).__name__}")
@@ -273,8 +274,12 @@ def emit_checked_files(dialect: Dialect, program: Program) -> dict[str, str]:
             if want.duration_s is not None or got.duration_s is not None:
                 _check_duration(dialect, i, want, got)
         else:
-            if (np.any(np.abs(np.subtract(want.xyz_mm, got.xyz_mm)) > PARSE_TOL_MM)
-                    or _orientation_off(want.rpy_deg, got.rpy_deg)
+            wp, gp = want.xyz_mm, got.xyz_mm
+            if len(wp) == len(gp) == 3:       # the test below, in C
+                off = any(map(operator.gt, map(abs, map(operator.sub, wp, gp)), tols[:3]))
+            else:
+                off = bool(np.any(np.abs(np.subtract(wp, gp)) > PARSE_TOL_MM))
+            if (off or _orientation_off(want.rpy_deg, got.rpy_deg, turns.get(i))
                     or abs(want.fl_mm_s - got.fl_mm_s) > 1e-9 or want.pl != got.pl):
                 raise PostError(f"{dialect.name}: move {i} reads back as {got}, planned {want}")
             if got.config is None and program.robot is not None and want.joints_deg is not None and \
@@ -297,7 +302,27 @@ def _check_duration(dialect: Dialect, i: int, want, got) -> None:
         raise PostError(f"{dialect.name}: move {i} duration reads back as {got.duration_s} s, planned {want.duration_s} s")
 
 
-def _orientation_off(want_rpy, got_rpy) -> bool:
+def _turns_deg(want_moves, got_moves) -> dict:
+    """Move index -> :func:`_turn_deg` of every Cartesian move read back as one, in one batch
+    (the same functions on (n, 3) arrays: equal to the move-by-move values to rounding, ~1e-16
+    deg); empty when some orientation is not three finite numbers (the move-by-move check then
+    raises what it raised)."""
+    from kinematics.transforms import rotation_angle_between
+    idx = [i for i, (w, g) in enumerate(zip(want_moves, got_moves))
+           if type(w) is type(g) and isinstance(w, LinearMove)]
+    if not idx:
+        return {}
+    try:
+        Rw = matrix_of_rpy_deg(np.array([want_moves[i].rpy_deg for i in idx], dtype=float))
+        Rg = matrix_of_rpy_deg(np.array([got_moves[i].rpy_deg for i in idx], dtype=float))
+        if Rw.shape != (len(idx), 3, 3) or Rg.shape != Rw.shape:
+            return {}
+        return dict(zip(idx, np.degrees(rotation_angle_between(Rw, Rg)).tolist()))
+    except Exception:       # noqa: BLE001  (the move-by-move check raises it, in its place)
+        return {}
+
+
+def _orientation_off(want_rpy, got_rpy, turn_deg: float | None = None) -> bool:
     """A Cartesian target's orientation does not read back: the turn between the planned and the
     read rotation is above ``PARSE_TOL_DEG`` (rotations, not angles: a reader that re-derives the
     angles from a quaternion or a rotation vector, and +-180, agree) and some written angle is
@@ -305,8 +330,9 @@ def _orientation_off(want_rpy, got_rpy) -> bool:
     acceptance figure number by number, as the joints and the positions are: three angles each
     rounded by up to h (Syntec's 4 decimals: h = 5e-5 deg) turn the Z-Y-X rotation by up to
     h * sqrt(3 + 2 |sin pitch|) (the roll and yaw axes are sin(pitch) apart from parallel), 1.12e-4
-    deg near gimbal lock, so a correctly rounded Syntec MOVL could fail the turn alone."""
-    if not _turn_deg(want_rpy, got_rpy) > PARSE_TOL_DEG:
+    deg near gimbal lock, so a correctly rounded Syntec MOVL could fail the turn alone.
+    ``turn_deg``: the turn, already computed (:func:`_turns_deg`)."""
+    if not (turn_deg if turn_deg is not None else _turn_deg(want_rpy, got_rpy)) > PARSE_TOL_DEG:
         return False
     return not all(abs((float(w) - float(g) + 180.0) % 360.0 - 180.0) <= PARSE_TOL_DEG
                    for w, g in zip(want_rpy, got_rpy))
