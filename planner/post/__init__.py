@@ -209,6 +209,11 @@ class Dialect:
         included: the controller model in :func:`emit_checked` checks that."""
         return None
 
+    def configurations(self, robot, Q) -> list:
+        """:meth:`configuration` of every row of ``Q`` (rad, (n, 6)); a dialect may compute them
+        together (the same values)."""
+        return [self.configuration(robot, q) for q in Q]
+
 
 class PostError(PlanningError):
     """A program that does not read back as planned (a postprocessor bug), or a bad dialect."""
@@ -361,7 +366,8 @@ def _check_configuration(dialect: Dialect, program: Program, frames: Frames | No
     T_base_work = stated.T_base_work if stated is not None else np.eye(4)
     T = T_base_work @ transform_of_mm_deg(got.xyz_mm, got.rpy_deg)
     sol = kinematics.ik(robot, T, q_ref=np.radians(want.joints_deg))
-    cands = [q for q in kinematics.variants(robot, sol).q if dialect.configuration(robot, q) == got.config]
+    Qv = kinematics.variants(robot, sol).q
+    cands = [q for q, c in zip(Qv, dialect.configurations(robot, Qv)) if c == got.config]
     planned = np.radians(want.joints_deg)
     if not cands:
         raise PostError(f"{dialect.name}: move {i}: no solution of its target has the written configuration "

@@ -121,3 +121,18 @@ def test_the_same_rotation_in_other_angles_reads_back():
     assert _turn_deg((10.0, 20.0, 30.0), (190.0, 160.0, 210.0)) < 1e-9
     emit_checked(_Edited("A=10.0 B=20.0 C=30.0 ", "A=190.0 B=160.0 C=210.0 "), prog)
     emit_checked(_Edited("C=30.0 ", "C=-330.0 "), prog)
+
+
+def test_the_batched_turns_are_the_move_by_move_turns():
+    from planner.post import JointMove, _turn_deg, _turns_deg
+    rng = np.random.default_rng(1713)
+    want = [LinearMove((0.0, 0.0, 0.0), tuple(rng.uniform(-360, 360, 3)), 100.0, 0) if k % 3 else
+            JointMove((0.0,) * 6, 50.0, 0) for k in range(600)]
+    got = [m if isinstance(m, JointMove) else
+           LinearMove(m.xyz_mm, tuple(a + rng.normal(0, 1e-4) for a in m.rpy_deg), 100.0, 0) for m in want]
+    turns = _turns_deg(want, got)
+    assert sorted(turns) == [k for k in range(600) if k % 3]
+    assert max(abs(turns[k] - _turn_deg(want[k].rpy_deg, got[k].rpy_deg)) for k in turns) < 1e-12
+    # an orientation that is not three finite numbers: none batched, the move-by-move check raises in its place
+    got[1] = LinearMove((0.0, 0.0, 0.0), (float("nan"), 0.0, 0.0), 100.0, 0)
+    assert _turns_deg(want, got) == {}

@@ -346,6 +346,11 @@ class Abb(Dialect):
         """``(cf1, cf4, cf6, cfx)`` of controller joints ``q`` (rad, (6,)): :func:`confdata`."""
         return confdata(robot, q)
 
+    def configurations(self, robot, Q) -> list:
+        """``(cf1, cf4, cf6, cfx)`` of every row of ``Q``: :func:`.config.confdatas`."""
+        from .config import confdatas
+        return confdatas(robot, Q)
+
     def file_stem(self, program_name: str) -> str:
         """RAPID: the module file is named as its MODULE (RobotStudio and the controller's file
         manager expect ``NAME.mod`` for ``MODULE NAME``)."""

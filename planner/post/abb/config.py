@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from .._vec import cross3
+
 #: an angle (deg) within this of a multiple of 90 deg is taken as that multiple before its
 #: quadrant is formed, and an axis 5 within it of 0 is positive: a joint the plan has at 0, 90 or
 #: -90 deg re-solves from the written target some 1e-8 deg off it, and must keep its quadrant.
@@ -48,13 +50,17 @@ def cfx_bits(robot, q) -> tuple[int, int, int]:
     lower arm stands along ``z_0``. Tolerances :data:`SIDE_TOL_M` and :data:`QUADRANT_TOL_DEG`
     (on the line, at 0: "in front of", "positive")."""
     import kinematics
-    F = kinematics.fk_frames(robot, np.asarray(q, dtype=float))
+    return _cfx_bits(q, kinematics.fk_frames(robot, np.asarray(q, dtype=float)))
+
+
+def _cfx_bits(q, F) -> tuple[int, int, int]:
+    """:func:`cfx_bits` of joints ``q`` with their link frames ``F``."""
     o0, z0 = F[0, :3, 3], F[0, :3, 2]
     x1, o1 = F[1, :3, 0], F[1, :3, 3]
     x2 = F[2, :3, 0]
     w = F[4, :3, 3]
     behind_axis1 = float(np.dot(w - o0, x1)) < -SIDE_TOL_M
-    behind_lower_arm = float(np.dot(w - o1, np.cross(x2, np.cross(x1, z0)))) < -SIDE_TOL_M
+    behind_lower_arm = float(np.dot(w - o1, cross3(x2, cross3(x1, z0)))) < -SIDE_TOL_M
     negative_5 = math.degrees(float(q[4])) < -QUADRANT_TOL_DEG
     return int(behind_axis1), int(behind_lower_arm), int(negative_5)
 
@@ -62,7 +68,23 @@ def cfx_bits(robot, q) -> tuple[int, int, int]:
 def confdata(robot, q) -> tuple[int, int, int, int]:
     """``(cf1, cf4, cf6, cfx)`` of controller joints ``q`` (rad, (6,)): the quadrants of axes 1,
     4 and 6 (:func:`quadrant`) and ``cfx = 4 b1 + 2 b2 + b3`` (:func:`cfx_bits`)."""
-    b1, b2, b3 = cfx_bits(robot, q)
+    return _confdata(q, cfx_bits(robot, q))
+
+
+def confdatas(robot, Q) -> list[tuple[int, int, int, int]]:
+    """:func:`confdata` of every row of ``Q`` (rad, (n, 6)), the link frames of all in one
+    :func:`kinematics.fk_frames` call (row k of a batch is that row's own frames, bit for bit:
+    tests/post/test_post_configurations_batched.py)."""
+    import kinematics
+    Q = np.asarray(Q, dtype=float)
+    if Q.ndim != 2 or Q.shape[1] != 6:
+        return [confdata(robot, q) for q in Q]
+    F = kinematics.fk_frames(robot, Q)
+    return [_confdata(q, _cfx_bits(q, F[k])) for k, q in enumerate(Q)]
+
+
+def _confdata(q, bits) -> tuple[int, int, int, int]:
+    b1, b2, b3 = bits
     return (quadrant(math.degrees(float(q[0]))), quadrant(math.degrees(float(q[3]))),
             quadrant(math.degrees(float(q[5]))), 4 * b1 + 2 * b2 + b3)
 

@@ -312,6 +312,10 @@ class Fanuc(Dialect):
         ``(flip, up, front, t1, t4, t6)``: :func:`.config.configuration`."""
         return config.configuration(robot, q)
 
+    def configurations(self, robot, Q) -> list:
+        """The CONFIG of every row of ``Q``: :func:`.config.configurations`."""
+        return config.configurations(robot, Q)
+
     def file_stem(self, program_name: str) -> str:
         """LS: the file is named as its /PROG (the controller names the loaded program after the file)."""
         return tp_name(program_name)

@@ -307,7 +307,7 @@ from __future__ import annotations
 
 from .. import Dialect, Frames, Program
 from . import reader, writer
-from .config import TURN_ZERO_DEG, a3_status_angle_deg, status_turn
+from .config import TURN_ZERO_DEG, a3_status_angle_deg, status_turn, status_turns
 from .motion import ACC_AXIS_PERCENT, MOTION_DIGITS, MOTION_REL_TOL, ORI_TYPE, ORI_TYPES, motion_params
 from .reader import kuka_frame_matrix
 from .writer import FRAME_DECIMALS, GIMBAL_COS_B, KRL_NAME_CHARS, krl_frame, krl_name, matrix_to_kuka_abc, target_names
@@ -337,6 +337,10 @@ class Kuka(Dialect):
     def configuration(self, robot, q) -> tuple[int, int]:
         """``(S, T)`` of controller joints ``q`` (rad, (6,)): :func:`status_turn`."""
         return status_turn(robot, q)
+
+    def configurations(self, robot, Q) -> list:
+        """``(S, T)`` of every row of ``Q``: :func:`.config.status_turns`."""
+        return status_turns(robot, Q)
 
     def file_stem(self, program_name: str) -> str:
         """KRL: the file is named as its DEF (the controller refuses a module whose names differ)."""

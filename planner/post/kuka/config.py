@@ -38,7 +38,26 @@ def status_turn(robot, q) -> tuple[int, int]:
     q = np.asarray(q, dtype=float)
     if q.shape != (6,) or not np.all(np.isfinite(q)):
         raise PostError(f"kuka: status/turn needs six finite joint values (rad), got {q.tolist()}")
-    F = fk_frames(chain, q)
+    return _status_turn(chain, q, fk_frames(chain, q))
+
+
+def status_turns(robot, Q) -> list[tuple[int, int]]:
+    """:func:`status_turn` of every row of ``Q`` (rad, (n, 6)), the link frames of all in one
+    :func:`kinematics.fk_frames` call (row k of a batch is that row's own frames, bit for bit:
+    tests/post/test_post_configurations_batched.py); row by row when some value is not finite
+    (the same error)."""
+    from kinematics import fk_frames
+    from kinematics.fk import chain_of
+    chain = chain_of(robot)
+    Q = np.asarray(Q, dtype=float)
+    if Q.ndim != 2 or Q.shape[1] != 6 or not np.all(np.isfinite(Q)):
+        return [status_turn(robot, q) for q in Q]
+    F = fk_frames(chain, Q)
+    return [_status_turn(chain, q, F[k]) for k, q in enumerate(Q)]
+
+
+def _status_turn(chain, q, F) -> tuple[int, int]:
+    """:func:`status_turn` of joints ``q`` (rad, (6,), finite) with their link frames ``F``."""
     x0, y0, z0, o0 = F[0, :3, 0], F[0, :3, 1], F[0, :3, 2], F[0, :3, 3]
     t = float(chain.to_dh(q)[0] - chain.theta_offset[0])
     x_a1 = math.cos(t) * x0 + math.sin(t) * y0
