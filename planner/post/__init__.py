@@ -11,7 +11,8 @@ with their sources (the docstring), the :class:`Dialect` subclass and ``DIALECT`
 (the text read back, strictly), ``config.py`` where the vendor has configuration data (the
 bits from the joints), and a module both sides use where they share more than the interface
 (``syntax.py``; KUKA's ``motion.py``). What the dialects print alike (numbers, orientations,
-identifiers) is :mod:`planner.post._numbers`. Adding a dialect is adding its package and its
+identifiers) is :mod:`planner.post._numbers`, the 3-vector arithmetic of the configuration data
+:mod:`planner.post._vec`. Adding a dialect is adding its package and its
 name to :data:`DIALECTS`; the dialect tests (``tests/post/test_post_dialects.py``) then run it.
 """
 

@@ -85,7 +85,7 @@ def _read(text: str) -> _Read:
     first_motion = None
     end_line = 0
     vel_axis: dict[int, int] = {}
-    ptp_speeds: set | None = None       # {$VEL_AXIS[1..6]} as the next PTP sees them (None: to compute)
+    ptp_speeds: set[int | None] | None = None     # {$VEL_AXIS[1..6]} as the next PTP sees them (None: to compute)
     cptp = vel_cp = cdis = None
 
     def stated(store: dict, key: str, what: str, kind: str, n: int, value) -> None:

@@ -14,7 +14,8 @@ _FRAME = re.compile(r"^// (tool \(flange -> TCP\)|work frame \(base -> work\)): 
 _MOVJ = re.compile(r"^MOVJ((?:\s+C[1-6]=-?\d+\.\d+)+)\s+FJ(\d+(?:\.\d+)?)\s+PL(\d+);$")
 #: a MOVJ of the six axes in order (what the writer writes for most moves): read without the
 #: general MOVJ's per-axis pass, to the same move
-_MOVJ6 = re.compile(r"^MOVJ" + "".join(rf"\s+C{a}=(-?\d+\.\d+)" for a in range(1, 7)) + r"\s+FJ(\d+(?:\.\d+)?)\s+PL(\d+);$")
+_MOVJ6 = re.compile(r"^MOVJ" + "".join(rf"\s+C{a}=(-?\d+\.\d+)" for a in range(1, 7))
+                    + r"\s+FJ(\d+(?:\.\d+)?)\s+PL(\d+);$")
 _AXIS = re.compile(r"C([1-6])=(-?\d+\.\d+)")
 _MOVL = re.compile(r"^MOVL\s+X=(-?\d+\.\d+)\s+Y=(-?\d+\.\d+)\s+Z=(-?\d+\.\d+)\s+A=(-?\d+\.\d+)\s+B=(-?\d+\.\d+)"
                    r"\s+C=(-?\d+\.\d+)\s+FL(\d+(?:\.\d+)?)\s+PL(\d+);$")
@@ -32,9 +33,9 @@ def parse(text: str) -> list:
         if started and not ended:
             m = movj6(line)
             if m:
-                v = m.groups()
-                moves.append(JointMove((float(v[0]), float(v[1]), float(v[2]), float(v[3]), float(v[4]), float(v[5])),
-                                       float(v[6]), int(v[7]), None))
+                g = m.groups()
+                moves.append(JointMove((float(g[0]), float(g[1]), float(g[2]), float(g[3]), float(g[4]), float(g[5])),
+                                       float(g[6]), int(g[7]), None))
                 continue
         if not line or line.startswith("//"):
             continue
