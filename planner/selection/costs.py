@@ -88,7 +88,36 @@ READS = {"motion": ("q",), "time": ("q",), "wrist_cross": ("q",), "config_change
          "wrist": ("sin_theta5",), "shoulder": ("shoulder_m",), "elbow": ("elbow",), "limit": ("limit_margin",)}
 
 
-def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str) -> np.ndarray:
+class Scratch:
+    """Reusable work buffers of one selection call: :meth:`take` hands out a view of a buffer
+    kept under a name, grown when a larger shape is asked for.
+
+    The DP computes its edge terms batch after batch in arrays of the same few sizes (0.5 MB
+    each); fresh ones every batch cost a page fault per 4 KB page touched (the allocator gives
+    such blocks back to the system when they are freed): 0.79 s against 0.45 s for the
+    10,000 x 64 ladder with the uniform profile (same run, ``MALLOC_TRIM_THRESHOLD_`` set high
+    for the second). One ``Scratch`` per call: nothing is shared between threads or calls."""
+
+    def __init__(self) -> None:
+        self._bufs: dict[tuple[str, str], np.ndarray] = {}
+
+    def take(self, name: str, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
+        """An uninitialised array of ``shape`` (C order), the same memory on every call with
+        ``name`` (a caller must be done with the previous one)."""
+        n = math.prod(shape)
+        key = (name, np.dtype(dtype).str)
+        buf = self._bufs.get(key)
+        if buf is None or buf.size < n:
+            buf = self._bufs[key] = np.empty(n, dtype=dtype)
+        return buf[:n].reshape(shape)
+
+
+def _buffer(work: Scratch | None, name: str, shape: tuple[int, ...]) -> np.ndarray:
+    return np.empty(shape) if work is None else work.take(name, shape)
+
+
+def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str, out: np.ndarray | None = None,
+             work: Scratch | None = None) -> np.ndarray:
     """Distances between every row of ``xb`` (..., Kb, n) and of ``xa`` (..., Ka, n): (..., Kb, Ka),
     ``cityblock`` (sum_j |xb_j - xa_j|, summed in order j = 0, 1, ...) or ``chebyshev``
     (max_j |xb_j - xa_j|); the same numbers as ``scipy.spatial.distance.cdist`` (tested).
@@ -97,20 +126,27 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str) -> np.ndarray:
     (..., Kb, Ka, n) differences). Each coordinate's differences ``xb_j - xa_j`` come from a
     matrix product ``[xb_j, 1] @ [1, -xa_j]`` (inner dimension 2): both products are exact, so
     each entry is the one rounding of ``xb_j - xa_j``, bit for bit the broadcast subtraction,
-    written about twice as fast as numpy's broadcasting loop over short rows (measured)."""
+    written about twice as fast as numpy's broadcasting loop over short rows (measured).
+
+    ``out`` (C-contiguous, the result's shape) receives the result; ``work`` lends the
+    temporaries (:class:`Scratch`); without them they are allocated."""
     reduce = {"cityblock": np.add, "chebyshev": np.maximum}[metric]
     if xb.ndim == 3 and xa.ndim == 3 and xa.shape[-2] < SHORT_ROWS:
-        return _pairwise_batch_inner(xb, xa, reduce)
+        return _pairwise_batch_inner(xb, xa, reduce, out, work)
     (kb, n), ka = xb.shape[-2:], xa.shape[-2]
-    lhs = np.empty(xb.shape[:-2] + (n, kb, 2))        # leading dimensions broadcast in the products
+    lead_b, lead_a = xb.shape[:-2], xa.shape[:-2]
+    shape = np.broadcast_shapes(lead_b, lead_a) + (kb, ka)
+    lhs = _buffer(work, "pairwise.lhs", lead_b + (n, kb, 2))   # leading dimensions broadcast in the products
     lhs[..., 0] = np.moveaxis(xb, -1, -2)
     lhs[..., 1] = 1.0
-    rhs = np.empty(xa.shape[:-2] + (n, 2, ka))
+    rhs = _buffer(work, "pairwise.rhs", lead_a + (n, 2, ka))
     rhs[..., 0, :] = 1.0
     np.negative(np.moveaxis(xa, -1, -2), out=rhs[..., 1, :])
-    out = np.matmul(lhs[..., 0, :, :], rhs[..., 0, :, :])
+    if out is None:
+        out = np.empty(shape)
+    np.matmul(lhs[..., 0, :, :], rhs[..., 0, :, :], out=out)
     np.abs(out, out=out)
-    tmp = np.empty_like(out)
+    tmp = _buffer(work, "pairwise.tmp", shape)
     for j in range(1, n):
         np.matmul(lhs[..., j, :, :], rhs[..., j, :, :], out=tmp)
         np.abs(tmp, out=tmp)
@@ -125,37 +161,46 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str) -> np.ndarray:
 SHORT_ROWS = 32
 
 
-def _pairwise_batch_inner(xb: np.ndarray, xa: np.ndarray, reduce) -> np.ndarray:
+def _pairwise_batch_inner(xb: np.ndarray, xa: np.ndarray, reduce, out=None, work=None) -> np.ndarray:
     """:func:`pairwise` of (B, Kb, n) and (B or 1, Ka, n) with the batch innermost: the same
     subtractions and the same order of the sum, then one transposing copy to (B, Kb, Ka)."""
     tb = np.ascontiguousarray(xb.transpose(2, 1, 0))       # (n, Kb, B)
     ta = np.ascontiguousarray(xa.transpose(2, 1, 0))       # (n, Ka, B or 1)
-    out = np.subtract(tb[0][:, None, :], ta[0][None, :, :])
-    np.abs(out, out=out)
-    tmp = np.empty_like(out)
+    B = max(tb.shape[2], ta.shape[2])
+    inner = _buffer(work, "pairwise.inner", (tb.shape[1], ta.shape[1], B))
+    np.subtract(tb[0][:, None, :], ta[0][None, :, :], out=inner)
+    np.abs(inner, out=inner)
+    tmp = _buffer(work, "pairwise.tmp", inner.shape)
     for j in range(1, tb.shape[0]):
         np.subtract(tb[j][:, None, :], ta[j][None, :, :], out=tmp)
         np.abs(tmp, out=tmp)
-        reduce(out, tmp, out=out)
-    return np.ascontiguousarray(out.transpose(2, 0, 1))
+        reduce(inner, tmp, out=inner)
+    if out is None:
+        return np.ascontiguousarray(inner.transpose(2, 0, 1))
+    np.copyto(out, inner.transpose(2, 0, 1))
+    return out
 
 
-def joint_motion(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
-    """The paper's weighted minimum rotary angle: ``sum_j w_j |dq_j|`` (rad)."""
+def joint_motion(ctx: Context, a: Side, b: Side, i, pair: bool = False, out=None, work=None) -> np.ndarray:
+    """The paper's weighted minimum rotary angle: ``sum_j w_j |dq_j|`` (rad).
+
+    (Every edge term: ``out``, the result's (..., Kb, Ka) array to write, and ``work``, a
+    :class:`Scratch` for its temporaries, are optional; the numbers are the same.)"""
     w = ctx.profile.motion * np.asarray(ctx.profile.joint_weights)   # >= 0: |w dq| = w |dq|
     if pair:
         return np.abs(b.q - a.q) @ w
-    return pairwise(b.q * w, a.q * w, "cityblock")
+    return pairwise(b.q * w, a.q * w, "cityblock", out, work)
 
 
-def move_time(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
+def move_time(ctx: Context, a: Side, b: Side, i, pair: bool = False, out=None, work=None) -> np.ndarray:
     """``max_j |dq_j| / (v_j fj / 100)`` (s): the duration of a synchronised MOVJ at full speed."""
     v = np.asarray(ctx.robot.max_vel)
     if pair:
         return ctx.profile.time * (np.abs(b.q - a.q) / (v[None, :] * (ctx.fj[i] / 100.0)[:, None])).max(axis=1)
     s = 1.0 / (v * (np.asarray(ctx.fj[i])[..., None] / 100.0))      # (6,), or (B, 6) for B moves
     s = s[..., None, :]
-    return ctx.profile.time * pairwise(b.q * s, a.q * s, "chebyshev")
+    d = pairwise(b.q * s, a.q * s, "chebyshev", out, work)
+    return np.multiply(ctx.profile.time, d, out=d)
 
 
 def crosses_pi_multiple(ta, tb) -> np.ndarray:
@@ -169,7 +214,7 @@ def theta5_dh(ctx: Context, q: np.ndarray) -> np.ndarray:
     return ctx.theta5_offset + ctx.theta5_sign * q[..., 4]
 
 
-def wrist_crossing(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
+def wrist_crossing(ctx: Context, a: Side, b: Side, i, pair: bool = False, out=None, work=None) -> np.ndarray:
     """A MOVJ interpolates theta5 linearly; it passes the wrist singularity when a multiple of
     pi (D-H theta5 = 0 or 180 deg) lies strictly between the two ends: with x = theta5 / pi at
     the ends, when ``ceil(max x) - floor(min x) >= 2`` (:func:`crosses_pi_multiple`)."""
@@ -178,7 +223,7 @@ def wrist_crossing(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.
     xa, xb = theta5_dh(ctx, a.q) / math.pi, theta5_dh(ctx, b.q) / math.pi
     xa, xb = xa[..., None, :], xb[..., :, None]
     cross = (np.maximum(np.ceil(xb), np.ceil(xa)) - np.minimum(np.floor(xb), np.floor(xa))) >= 2.0
-    return ctx.profile.wrist_cross * cross
+    return np.multiply(ctx.profile.wrist_cross, cross, out=out)
 
 
 #: labels (shoulder, elbow, wrist) that differ between branches k and l
@@ -187,19 +232,23 @@ _LABEL_DIFF = np.array([[sum(x != y for x, y in zip(BRANCH_LABELS[k], BRANCH_LAB
                         for k in range(8)], dtype=float)
 
 
-def config_change(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
+def config_change(ctx: Context, a: Side, b: Side, i, pair: bool = False, out=None, work=None) -> np.ndarray:
     """Count of configuration labels (shoulder, elbow, wrist) that differ."""
     if pair:
         return ctx.profile.config_change * _LABEL_DIFF[b.branch, a.branch]
-    return ctx.profile.config_change * _LABEL_DIFF[b.branch[..., :, None], a.branch[..., None, :]]
+    return np.multiply(ctx.profile.config_change, _LABEL_DIFF[b.branch[..., :, None], a.branch[..., None, :]], out=out)
 
 
-def max_step(ctx: Context, a: Side, b: Side, i, pair: bool = False) -> np.ndarray:
+def max_step(ctx: Context, a: Side, b: Side, i, pair: bool = False, out=None, work=None) -> np.ndarray:
     """Hard constraint: inf where any joint moves more than ``max_step_deg`` in one move."""
     s = 1.0 / np.radians(ctx.profile.max_step_deg)  # type: ignore[arg-type]  # not None: EDGE_TERMS runs this term only then
     if pair:
         return np.where((np.abs(b.q - a.q) * s).max(axis=1) > 1.0, np.inf, 0.0)
-    return np.where(pairwise(b.q * s, a.q * s, "chebyshev") > 1.0, np.inf, 0.0)
+    d = pairwise(b.q * s, a.q * s, "chebyshev", out, work)
+    far = d > 1.0
+    d.fill(0.0)
+    d[far] = np.inf
+    return d
 
 
 #: (name, function, active(profile)) — the order is the order of the cost breakdown.

@@ -36,7 +36,7 @@ import kinematics
 from kinematics.labels import BRANCH_LABELS
 
 from .candidates import Candidates
-from .costs import EDGE_TERMS, NODE_TERMS, READS, SHORT_ROWS, Context, Side, crosses_pi_multiple, theta5_dh
+from .costs import EDGE_TERMS, NODE_TERMS, READS, SHORT_ROWS, Context, Scratch, Side, crosses_pi_multiple, theta5_dh
 from .weights import Profile
 
 #: Moves whose end points are within this many degrees of theta5 = 0/180 are near-singular.
@@ -257,6 +257,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
     inf = np.inf
     back: list = []
     acc = np.zeros(1)
+    work = Scratch()                        # the batches' (n, Kb, Ka) arrays, reused (see costs.Scratch)
     for lo, hi, kp in _batches(sizes, budget):
         prev_rung = start if lo == 0 else rungs[lo - 1]
         st = _stack([prev_rung] + rungs[lo:hi], fields, kp)
@@ -283,7 +284,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
         extras: list = [None] * n
         for r0, r1 in rows:
             part = b if whole else _partial(None if x is None else x[:, r0:r1] for x in _sides(b))
-            E = _edge_sum(ctx, edges, a, part, moves, n, r1 - r0, kp)
+            E = _edge_sum(ctx, edges, a, part, moves, n, r1 - r0, kp, work)
             if whole and edge_extra is None:
                 # the hot loop: two numpy calls per rung (three with node terms), nothing else
                 reduce = np.minimum.reduce
@@ -338,19 +339,26 @@ def _rows_of(kb: int, ka: int, n: int, block: int) -> list[tuple[int, int]]:
     return [(lo, min(kb, lo + step)) for lo in range(0, kb, step)]
 
 
-def _edge_sum(ctx, edges, a: Side, b: Side, moves, n: int, nb: int, ka: int) -> np.ndarray:
+def _edge_sum(ctx, edges, a: Side, b: Side, moves, n: int, nb: int, ka: int, work: Scratch) -> np.ndarray:
     """The batch's edge terms summed, (n, nb, ka), in the order of :data:`EDGE_TERMS` (as
-    ``sum(...)`` of the terms would: the same floating-point sums as one move at a time)."""
+    ``sum(...)`` of the terms would: the same floating-point sums as one move at a time), in
+    ``work``'s buffer ``"E"`` (valid until the next call)."""
+    out = work.take("E", (n, nb, ka))
     if not edges:
-        return np.zeros((n, nb, ka))
-    out: np.ndarray | None = None
-    for _, f in edges:
-        m = f(ctx, a, b, moves)
-        if out is None:
-            out = m if m.dtype == np.float64 and m.flags.writeable and m.base is None else np.array(m, dtype=float)
+        out.fill(0.0)
+        return out
+    term = None
+    for k, (_, f) in enumerate(edges):
+        if k == 0:
+            m = f(ctx, a, b, moves, out=out, work=work)
         else:
+            if term is None:
+                term = work.take("term", (n, nb, ka))
+            m = f(ctx, a, b, moves, out=term, work=work)
+        if k > 0:
             out += m
-    assert out is not None      # edges is not empty
+        elif m is not out:
+            np.copyto(out, m)
     return out
 
 

@@ -19,8 +19,8 @@ from scipy.spatial.distance import cdist
 from conftest import load
 from kinematics.labels import BRANCH_LABELS
 from planner.selection import candidates as C
-from planner.selection.costs import pairwise
-from planner.selection.select import select, start_side
+from planner.selection.costs import EDGE_TERMS, Scratch, Side, pairwise
+from planner.selection.select import make_context, select, start_side
 from planner.selection.weights import PROFILES, Profile
 
 ALL_TERMS = Profile("all", joint_weights=(3, 2.5, 2, 1, 0.5, 0.25), time=2.0, wrist=1.0, wrist_threshold_deg=40,
@@ -123,6 +123,47 @@ def test_pairwise_equals_scipy_cdist(metric):
     got = pairwise(XB, XA[:1], metric)                       # one "from" side for every batch entry
     for k in range(9):
         np.testing.assert_allclose(got[k], cdist(XB[k], XA[0], metric), rtol=1e-12, atol=1e-12)
+
+
+def test_pairwise_into_reused_buffers_equals_scipy_cdist():
+    """costs.pairwise writing into ``out`` with one Scratch lending its temporaries across calls
+    of changing shapes (both layouts: short rows batch-innermost, long rows by matrix products;
+    buffers grown and shrunk, stale contents from the previous call): cdist's numbers bit for bit."""
+    rng = np.random.default_rng(23)
+    work = Scratch()
+    shapes = [(16, 64, 64), (3, 5, 7), (16, 16, 16), (1, 200, 150), (40, 31, 31), (2, 64, 64), (7, 1, 32)]
+    for metric in ("cityblock", "chebyshev"):
+        for B, Kb, Ka in shapes + shapes[::-1]:
+            XB, XA = rng.uniform(-7, 7, (B, Kb, 6)), rng.uniform(-7, 7, (B, Ka, 6))
+            out = work.take("E", (B, Kb, Ka))
+            out.fill(np.nan)                                   # nothing of it may survive
+            got = pairwise(XB, XA, metric, out, work)
+            assert got is out
+            for k in range(B):
+                np.testing.assert_array_equal(got[k], cdist(XB[k], XA[k], metric))
+
+
+@pytest.mark.parametrize("name", [n for n, _, _ in EDGE_TERMS])
+def test_edge_terms_into_buffers_equal_the_terms_alone(name):
+    """Every edge term given ``out`` and ``work`` (what the DP passes): the same numbers as the
+    term allocating its own result, on random batched sides, a buffer reused across calls."""
+    robot = load("lai6r", 0.0)
+    f = dict((n, fn) for n, fn, _ in EDGE_TERMS)[name]
+    ctx = make_context(robot, ALL_TERMS if name != "max_step" else STEP, np.random.default_rng(3).uniform(10, 100, 50))
+    rng = np.random.default_rng(31)
+    work = Scratch()
+    for B, Kb, Ka in [(8, 64, 64), (4, 20, 9), (1, 300, 40), (16, 33, 33)]:
+        def side(K):
+            m = rng.uniform(0.05, 1.0, (4, B, K))
+            return Side(q=rng.uniform(robot.lower, robot.upper, (B, K, 6)), branch=rng.integers(0, 8, (B, K)),
+                        sin_theta5=m[0], shoulder_m=m[1], elbow=m[2], limit_margin=m[3])
+        a, b = side(Ka), side(Kb)
+        moves = rng.integers(0, 50, B)
+        want = np.asarray(f(ctx, a, b, moves), dtype=float)
+        out = work.take("E", (B, Kb, Ka))
+        out.fill(np.nan)
+        got = f(ctx, a, b, moves, out=out, work=work)
+        np.testing.assert_array_equal(got, want)
 
 
 @pytest.mark.parametrize("profile", ["uniform", "paper", "time", "singularity-averse", "all", "step"])
