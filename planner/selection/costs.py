@@ -99,17 +99,23 @@ class Scratch:
     for the second). One ``Scratch`` per call: nothing is shared between threads or calls."""
 
     def __init__(self) -> None:
-        self._bufs: dict[tuple[str, str], np.ndarray] = {}
+        self._bufs: dict[str, np.ndarray] = {}
+        self._views: dict[tuple, np.ndarray] = {}     # (name, shape, dtype) -> its view, while valid
 
     def take(self, name: str, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
         """An uninitialised array of ``shape`` (C order), the same memory on every call with
-        ``name`` (a caller must be done with the previous one)."""
+        ``name`` (a caller must be done with the previous one). A name holds one dtype."""
+        key = (name, shape, dtype)
+        view = self._views.get(key)
+        if view is not None:
+            return view
         n = math.prod(shape)
-        key = (name, np.dtype(dtype).str)
-        buf = self._bufs.get(key)
-        if buf is None or buf.size < n:
-            buf = self._bufs[key] = np.empty(n, dtype=dtype)
-        return buf[:n].reshape(shape)
+        buf = self._bufs.get(name)
+        if buf is None or buf.size < n or buf.dtype != dtype:
+            buf = self._bufs[name] = np.empty(n, dtype=dtype)
+            self._views = {k: v for k, v in self._views.items() if k[0] != name}
+        view = self._views[key] = buf[:n].reshape(shape)
+        return view
 
 
 def _buffer(work: Scratch | None, name: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -135,13 +141,13 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str, out: np.ndarray | None
         return _pairwise_batch_inner(xb, xa, reduce, out, work)
     (kb, n), ka = xb.shape[-2:], xa.shape[-2]
     lead_b, lead_a = xb.shape[:-2], xa.shape[:-2]
-    shape = np.broadcast_shapes(lead_b, lead_a) + (kb, ka)
+    shape = (lead_b if lead_b == lead_a else np.broadcast_shapes(lead_b, lead_a)) + (kb, ka)
     lhs = _buffer(work, "pairwise.lhs", lead_b + (n, kb, 2))   # leading dimensions broadcast in the products
-    lhs[..., 0] = np.moveaxis(xb, -1, -2)
+    lhs[..., 0] = xb.swapaxes(-1, -2)
     lhs[..., 1] = 1.0
     rhs = _buffer(work, "pairwise.rhs", lead_a + (n, 2, ka))
     rhs[..., 0, :] = 1.0
-    np.negative(np.moveaxis(xa, -1, -2), out=rhs[..., 1, :])
+    np.negative(xa.swapaxes(-1, -2), out=rhs[..., 1, :])
     if out is None:
         out = np.empty(shape)
     np.matmul(lhs[..., 0, :, :], rhs[..., 0, :, :], out=out)

@@ -233,8 +233,8 @@ def _stack(rungs, fields, kp: int) -> dict:
     same = all(len(r.q) == kp for r in rungs)
     for f in fields:
         parts = [getattr(r, f) for r in rungs]
-        if same:
-            out[f] = np.stack(parts)
+        if same:            # (one concatenation: np.stack's own overhead is most of a small batch's)
+            out[f] = np.concatenate(parts).reshape((len(parts), kp) + parts[0].shape[1:])
         else:
             arr = np.zeros((len(parts), kp) + parts[0].shape[1:], dtype=parts[0].dtype)
             for k, x in enumerate(parts):
@@ -286,19 +286,30 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
             part = b if whole else _partial(None if x is None else x[:, r0:r1] for x in _sides(b))
             E = _edge_sum(ctx, edges, a, part, moves, n, r1 - r0, kp, work)
             if whole and edge_extra is None:
-                # the hot loop: two numpy calls per rung (three with node terms), nothing else
-                reduce = np.minimum.reduce
+                # the hot loop, four numpy calls per rung (five with node terms): the first minimum
+                # of each row found by argmin (numpy's vectorised search, several times faster on
+                # rows of tens of entries than the min reduction) and its value read back from the
+                # row by one gather: the same pointer and the same number as min and argmin
+                argi = work.take("argmin", (n, kp), np.intp)
+                pos = work.take("argmin.pos", (kp,), np.intp)
+                rowstart = np.arange(0, kp * kp, kp)
+                add = np.add
                 if node_total is None:
-                    for Ek, out in zip(E, accs):
+                    for Ek, ak, fk, out in zip(E, argi, E.reshape(n, kp * kp), accs):
                         Ek += acc
-                        reduce(Ek, 1, None, out)
+                        Ek.argmin(1, ak)
+                        add(ak, rowstart, pos)
+                        fk.take(pos, None, out)
                         acc = out
                 else:
-                    for Ek, out, nk in zip(E, accs, node_total):
+                    for Ek, ak, fk, out, nk in zip(E, argi, E.reshape(n, kp * kp), accs, node_total):
                         Ek += acc
-                        reduce(Ek, 1, None, out)
+                        Ek.argmin(1, ak)
+                        add(ak, rowstart, pos)
+                        fk.take(pos, None, out)
                         out += nk
                         acc = out
+                arg[:] = argi
             else:
                 for k in range(n):
                     Ek = E[k]
@@ -320,7 +331,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
                         acc = accs[k]
                         if edge_extra is not None and not np.isfinite(acc).any():
                             return back, acc, lo + k          # (no later move asked of edge_extra)
-            arg[:, r0:r1] = E.argmin(axis=2)
+                arg[:, r0:r1] = E.argmin(axis=2)
         acc = accs[-1]
         back.append((lo, arg))
         if hard:
