@@ -72,26 +72,51 @@ def expand_variants(robot, q: np.ndarray, ok: np.ndarray):
         Index into ``q`` of each variant (ascending).
     qs : (K, 6)
         The variants; within a row, lexicographic order of the joint values (ascending).
+
+    Joint j of a variant is ``q_j + 2 pi m_j`` with ``m_j`` from ``ceil((lo_j - q_j) / 2 pi)``
+    to ``floor((hi_j - q_j) / 2 pi)`` (the limits widened by ``LIMIT_TOL_RAD``), the last
+    joint's ``m`` changing fastest. Computed joint by joint on contiguous columns (numpy's loops
+    over rows of 6 are slow); a joint with a single choice in every row is computed once per
+    row and then repeated, which is the same arithmetic (``m_j + 0``).
     """
     chain = chain_of(robot)
     idx = np.flatnonzero(ok)
-    qv = q[idx]
-    lo = chain.lower - LIMIT_TOL_RAD
-    hi = chain.upper + LIMIT_TOL_RAD
-    m_lo = np.ceil((lo - qv) / TWO_PI).astype(np.int64)
-    m_hi = np.floor((hi - qv) / TWO_PI).astype(np.int64)
-    n = np.maximum(m_hi - m_lo + 1, 0)                     # (P', 6)
-    total = np.prod(n, axis=1)
+    qT = np.ascontiguousarray(np.asarray(q, dtype=float)[idx].T)        # (6, P') columns
+    lo = (chain.lower - LIMIT_TOL_RAD).tolist()
+    hi = (chain.upper + LIMIT_TOL_RAD).tolist()
+    P = qT.shape[1]
+    m_lo = np.empty((6, P), dtype=np.int64)
+    n = np.empty((6, P), dtype=np.int64)
+    for j in range(6):
+        m_lo[j] = np.ceil((lo[j] - qT[j]) / TWO_PI)
+        n[j] = np.floor((hi[j] - qT[j]) / TWO_PI)
+        n[j] -= m_lo[j] - 1                                              # m_hi - m_lo + 1
+    np.maximum(n, 0, out=n)
+    total = n.prod(axis=0)
     keep = total > 0
-    idx, qv, m_lo, n, total = idx[keep], qv[keep], m_lo[keep], n[keep], total[keep]
+    if not keep.all():
+        idx, qT, m_lo, n, total = idx[keep], qT[:, keep], m_lo[:, keep], n[:, keep], total[keep]
+    single = (n == 1).all(axis=1)                                        # (6,): one choice in every row
+    if single.all():                                                     # one variant per row
+        qs = np.empty((len(idx), 6))
+        for j in range(6):
+            qs[:, j] = qT[j] + TWO_PI * m_lo[j]
+        return idx, qs
     rep = np.repeat(np.arange(len(idx)), total)
+    N = len(rep)
     starts = np.cumsum(total) - total
-    t = np.arange(int(total.sum())) - np.repeat(starts, total)
-    stride = np.ones_like(n)
-    for j in range(4, -1, -1):
-        stride[:, j] = stride[:, j + 1] * n[:, j + 1]
-    digit = (t[:, None] // stride[rep]) % n[rep]
-    qs = qv[rep] + TWO_PI * (m_lo[rep] + digit)
+    t = np.arange(N) - np.repeat(starts, total)                          # the variant's rank within its row
+    qs = np.empty((N, 6))
+    stride = np.ones(len(idx), dtype=np.int64)                           # product of n over the later joints
+    for j in range(5, -1, -1):
+        if single[j]:
+            qs[:, j] = (qT[j] + TWO_PI * m_lo[j])[rep]
+        else:
+            digit = t // stride[rep] if (stride != 1).any() else t.copy()
+            digit %= n[j][rep]
+            digit += m_lo[j][rep]
+            qs[:, j] = qT[j][rep] + TWO_PI * digit
+            stride = stride * n[j]
     return idx[rep], qs
 
 

@@ -148,7 +148,7 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
     sin5 = sol.sin_theta5.reshape(-1)[rows]
     shoulder = sol.shoulder_m.reshape(-1)[rows]
     elbow = sol.elbow.reshape(-1)[rows]
-    margin = np.minimum(qs - robot.lower, robot.upper - qs).min(axis=1)
+    margin = _limit_margin(robot, qs)
     bounds = np.searchsorted(wp_of, np.arange(W + 1))
     pose_bounds = np.searchsorted(owner_a, np.arange(W + 1))
     # the pinned labels of every waypoint at once, then one gather of every field: each rung
@@ -158,24 +158,46 @@ def build(job: Job, robot, T_base_tcp: np.ndarray, has_rotation: np.ndarray, q_r
         if wp.pin is not None:
             a, b = int(bounds[i]), int(bounds[i + 1])
             keep[a:b] = _pin_mask(job, i, br[a:b])
-    sl = np.flatnonzero(keep)
-    kept = np.searchsorted(sl, bounds)            # rung i is kept rows kept[i]:kept[i + 1]
-    q_k, br_k, samp_k = qs[sl], br[sl], samp_a[pose_of[sl]]
-    sin5_k, shoulder_k, elbow_k, margin_k = sin5[sl], shoulder[sl], elbow[sl], margin[sl]
+    if keep.all():                                # no pin removed anything: every row, no gather
+        kept = bounds
+        q_k, br_k, samp_k = qs, br, samp_a[pose_of]
+        sin5_k, shoulder_k, elbow_k, margin_k = sin5, shoulder, elbow, margin
+    else:
+        sl = np.flatnonzero(keep)
+        kept = np.searchsorted(sl, bounds)        # rung i is kept rows kept[i]:kept[i + 1]
+        q_k, br_k, samp_k = qs[sl], br[sl], samp_a[pose_of[sl]]
+        sin5_k, shoulder_k, elbow_k, margin_k = sin5[sl], shoulder[sl], elbow[sl], margin[sl]
     rungs: list[Rung] = []
     failed: list[tuple[int, str]] = []
+    kl, pl = kept.tolist(), pose_bounds.tolist()   # plain ints: slicing by numpy scalars is slower
     for i in range(W):
-        a, b = int(kept[i]), int(kept[i + 1])
+        a, b = kl[i], kl[i + 1]
         rung = Rung(q=q_k[a:b], branch=br_k[a:b], sample=samp_k[a:b], sin_theta5=sin5_k[a:b],
                     shoulder_m=shoulder_k[a:b], elbow=elbow_k[a:b], limit_margin=margin_k[a:b],
-                    T_base_tcp=P[pose_bounds[i]:pose_bounds[i + 1]])
+                    T_base_tcp=P[pl[i]:pl[i + 1]])
         rungs.append(rung)
         if b == a:
-            failed.append((i, _why(job, i, sol, int(pose_bounds[i]), int(pose_bounds[i + 1]), bool(bounds[i + 1] > bounds[i]))))
+            failed.append((i, _why(job, i, sol, pl[i], pl[i + 1], bool(bounds[i + 1] > bounds[i]))))
     out = Candidates(rungs=rungs, failed=failed)
     if W:       # the rungs are consecutive slices of the gathered fields: those are ``flat``, not a copy of them
         out.__dict__["flat"] = {"q": q_k, "branch": br_k, "sin_theta5": sin5_k, "shoulder_m": shoulder_k, "elbow": elbow_k,
                                 "limit_margin": margin_k, "offsets": kept}
+    return out
+
+
+def _limit_margin(robot, qs: np.ndarray) -> np.ndarray:
+    """``np.minimum(qs - lower, upper - qs).min(axis=1)``, (K,): the smallest distance of any
+    joint to its limit, computed column by column (the same differences and the same minimum;
+    numpy's loops over rows of 6 joints are several times slower)."""
+    lower, upper = np.asarray(robot.lower, dtype=float).tolist(), np.asarray(robot.upper, dtype=float).tolist()
+    out = np.empty(len(qs))
+    tmp = np.empty(len(qs))
+    for j in range(qs.shape[1]):
+        col = qs[:, j]
+        d = np.subtract(col, lower[j], out=out if j == 0 else tmp)
+        np.minimum(d, np.subtract(upper[j], col), out=d)
+        if j:
+            np.minimum(out, d, out=out)
     return out
 
 

@@ -387,3 +387,28 @@ def test_candidates_flat_is_the_concatenation_of_the_rungs():
     assert set(got) == set(fresh)
     for k in fresh:
         assert got[k].dtype == fresh[k].dtype and np.array_equal(got[k], fresh[k]), k
+
+
+@pytest.mark.parametrize("pinned", [False, True])
+def test_candidates_limit_margin_and_flat_with_and_without_pins(pinned):
+    """Each candidate's ``limit_margin`` is the smallest distance of any joint to its limit,
+    ``min_j min(q_j - lower_j, upper_j - q_j)`` (here in Python floats, joint by joint), and
+    ``flat`` is the rungs end to end, on a job whose pins remove candidates and on one without
+    pins (build then hands its rows over without a gather)."""
+    from planner.job import resolve_robot, start_joints, targets
+    noa = {"n": [0, 0, 1], "o": [0, -1, 0], "a": [1, 0, 0]}
+    job = parse_job({"name": "m", "robot": "lai6r", "tool": {"length_mm": 10}, "sampling": {"approach_step_deg": 45},
+                     "waypoints": [{"xyz_mm": [270.0, float(y), 830.0], **({"approach": [1.0, 0.0, 0.0]} if y == 0 else {"noa": noa}),
+                                    **({"pin": {"elbow": "up"}} if pinned and y > 0 else {})}
+                                   for y in (-100, -50, 0, 50, 100)]})
+    robot = resolve_robot(job)
+    T, has_rot = targets(job)
+    c = C.build(job, robot, T, has_rot, start_joints(job, robot))
+    assert not c.failed
+    lower, upper = [float(x) for x in robot.lower], [float(x) for x in robot.upper]
+    for rung in c.rungs:
+        want = [min(min(q[j] - lower[j], upper[j] - q[j]) for j in range(6)) for q in rung.q.tolist()]
+        assert rung.limit_margin.tolist() == want
+    fresh = C.Candidates(rungs=c.rungs, failed=c.failed).flat
+    for k in fresh:
+        assert c.flat[k].dtype == fresh[k].dtype and np.array_equal(c.flat[k], fresh[k]), k
