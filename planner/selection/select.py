@@ -178,7 +178,8 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
     nodes, edges = _active(profile)
     start = start_side(robot, np.asarray(q_start, dtype=float))
     hard = profile.max_step_deg is not None or edge_extra is not None   # only these can make a cost inf
-    back, acc, stuck = _recursion(ctx, edges, nodes, start, cands.rungs, edge_extra, hard, block)
+    flat = cands.__dict__.get("flat")          # the rungs' gathered fields, when build() made them (not computed here)
+    back, acc, stuck = _recursion(ctx, edges, nodes, start, cands.rungs, edge_extra, hard, block, flat)
     if stuck is not None:
         return _failed(SelectionStatus.INFEASIBLE, W, profile,
                        [(stuck, f"waypoints[{stuck}]: no candidate can be reached from the previous waypoint "
@@ -187,7 +188,7 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
     cost = float(acc[idx[-1]])
     need = _FIELDS if edge_extra is not None else \
         {"q", "branch", "sin_theta5"} | {f for n, _ in nodes + edges for f in READS[n]}
-    path = _path_side(start, cands.rungs, idx, need)
+    path = _path_side(start, cands.rungs, idx, need, flat)
     breakdown = _breakdown(ctx, nodes, edges, path, cands, idx, edge_extra)
     return _summarise(ctx, path, idx, cost, breakdown)
 
@@ -243,7 +244,21 @@ def _stack(rungs, fields, kp: int) -> dict:
     return out
 
 
-def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, block: int):
+def _stack_flat(flat: dict, sizes: list[int], r0: int, r1: int, fields, kp: int) -> dict:
+    """:func:`_stack` of rungs ``r0 .. r1 - 1`` read from ``Candidates.flat`` (the rungs end to
+    end): a view when every rung has ``kp`` candidates, else one gather per field, a short rung
+    padded with copies of its last candidate (finite, like the zeros of :func:`_stack`: never read)."""
+    off = flat["offsets"]
+    a, b = int(off[r0]), int(off[r1])
+    n = r1 - r0
+    if b - a == n * kp:                     # (every size is at most kp: all equal to it)
+        return {f: flat[f][a:b].reshape((n, kp) + flat[f].shape[1:]) for f in fields}
+    last = np.asarray(sizes[r0:r1]) - 1
+    rows = off[r0:r1, None] + np.minimum(np.arange(kp), last[:, None])
+    return {f: flat[f][rows] for f in fields}
+
+
+def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, block: int, flat=None):
     """The Viterbi recursion, in batches of consecutive rungs (:data:`BATCH_ENTRIES`): the
     back-pointers (a list of ``(first rung, (n, Kp) array)``, uint8 or uint16), the final costs,
     and the rung where every cost became infinite (a hard constraint), or None.
@@ -259,8 +274,10 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
     acc = np.zeros(1)
     work = Scratch()                        # the batches' (n, Kb, Ka) arrays, reused (see costs.Scratch)
     for lo, hi, kp in _batches(sizes, budget):
-        prev_rung = start if lo == 0 else rungs[lo - 1]
-        st = _stack([prev_rung] + rungs[lo:hi], fields, kp)
+        if lo > 0 and flat is not None:
+            st = _stack_flat(flat, sizes, lo - 1, hi, fields, kp)
+        else:
+            st = _stack([start if lo == 0 else rungs[lo - 1]] + rungs[lo:hi], fields, kp)
         n = hi - lo
         a = _partial(st[f][:-1] if f in st else None for f in _FIELDS)   # the moves' from and to sides
         b = _partial(st[f][1:] if f in st else None for f in _FIELDS)
@@ -401,13 +418,19 @@ def _walk_back(back, last: int, W: int) -> np.ndarray:
     return np.array(idx, dtype=np.int64)
 
 
-def _path_side(start: Side, rungs, idx, fields) -> Side:
+def _path_side(start: Side, rungs, idx, fields, flat=None) -> Side:
     """The chosen path, start included, as one side of len(idx) + 1 rows (the ``fields`` only;
-    the others None)."""
-    il = idx.tolist()
+    the others None); one gather per field from ``Candidates.flat`` when given."""
+    if flat is not None:
+        rows = flat["offsets"][:-1] + idx
 
-    def gather(f):
-        return np.concatenate([getattr(start, f), np.array([getattr(r, f)[k] for r, k in zip(rungs, il)])])
+        def gather(f):
+            return np.concatenate([getattr(start, f), flat[f][rows]])
+    else:
+        il = idx.tolist()
+
+        def gather(f):
+            return np.concatenate([getattr(start, f), np.array([getattr(r, f)[k] for r, k in zip(rungs, il)])])
     return _partial(gather(f) if f in fields else None for f in _FIELDS)
 
 

@@ -191,6 +191,36 @@ def test_batched_dp_equals_the_reference_recursion(profile, sizes):
     assert sum(sel.breakdown.values()) == pytest.approx(sel.cost, rel=1e-12)
 
 
+@pytest.mark.parametrize("profile", ["uniform", "singularity-averse", "all", "step"])
+@pytest.mark.parametrize("sizes", ["equal", "mixed", "large"])
+def test_batched_dp_reading_candidates_flat_equals_the_reference(profile, sizes):
+    """With ``Candidates.flat`` present (as build() leaves it), the recursion reads each batch
+    from it (a view for equal rungs, one gather with short rungs padded by their last candidate)
+    and the path from it: the same indices and cost as the reference, and the same Selection as
+    without ``flat``."""
+    robot = load("kuka_kr6_r700_sixx", 0.0)
+    p = {"all": ALL_TERMS, "step": STEP}.get(profile) or PROFILES[profile]
+    rng = np.random.default_rng(len(profile) * 3 + len(sizes))
+    K = {"equal": [24] * 200, "mixed": list(rng.integers(1, 40, 250)), "large": [3, 300, 2, 260, 1, 270]}[sizes]
+    plain = ladder(robot, K, seed=len(profile) * 5 + len(sizes))
+    with_flat = C.Candidates(rungs=plain.rungs)
+    _ = with_flat.flat                                        # computed once: the concatenation
+    assert "flat" in with_flat.__dict__ and "flat" not in plain.__dict__
+    fj = rng.uniform(10, 100, len(K))
+    got = select(robot, with_flat, p, robot.home, fj)
+    ref = ref_select(robot, plain, p, robot.home, fj)
+    alone = select(robot, plain, p, robot.home, fj)
+    if isinstance(ref[0], str):
+        assert got.status == "infeasible" and got.failed == alone.failed and got.failed[0][0] == ref[1]
+        return
+    np.testing.assert_array_equal(got.index, ref[0])
+    assert got.cost == ref[1]
+    assert got.breakdown == alone.breakdown
+    np.testing.assert_array_equal(got.q, alone.q)
+    np.testing.assert_array_equal(got.motion_cost_per_joint, alone.motion_cost_per_joint)
+    assert got.label_changes == alone.label_changes and got.warnings == alone.warnings
+
+
 @pytest.mark.parametrize("block", [1 << 20, 50, 1])
 def test_batched_dp_with_edge_extra_and_hard_constraints(block):
     """edge_extra terms ((Kb, Ka) and (Kb, 1), some inf) on mixed rungs: the same path as the
