@@ -36,7 +36,9 @@ timed in the same run (best of 3, wall time of the whole process); the file form
 ``cost=`` line it must print are in :func:`descartes_time`. Without it those columns show ``-``.
 
 Run: ``python experiments/bench_select.py [--quick] [--pair-k K] [--descartes PATH]``. ``--quick`` uses small sizes (the test
-suite runs it).
+suite runs it). ``--rows 10000x64 --profiles uniform --no-baselines`` times only ``select`` on the chosen ladders
+(wall and process time, the cost and a digest of the indices), which runs on an older tree of the code too: to
+compare two trees in one session, run it with ``PYTHONPATH`` set to each in turn (the script of this tree).
 """
 
 from __future__ import annotations
@@ -297,6 +299,33 @@ def descartes_time(path: str, cands: Candidates, q_start, p, reps: int) -> tuple
     return best, cost
 
 
+# ----------------------------------------------------------------------------- select only
+def select_only(robot, rows, profiles, reps: int = 5) -> int:
+    """``--no-baselines``: each row's select time, best of ``reps`` (wall and process time), the
+    cost and a digest of the chosen indices (two trees must print the same), on the same seeded
+    ladders as the full run. Only modules of this tree are imported (no scipy)."""
+    import hashlib
+    rng = np.random.default_rng(0)
+    q_start = rng.uniform(robot.lower, robot.upper)
+    print(f"select only, best of {reps}; robot {robot.name}; numpy {np.__version__}")
+    print(f"{'waypoints':>9} {'K':>3} {'profile':<18} {'wall s':>8} {'cpu s':>8} {'cost':>22}  indices")
+    for W, K in rows:
+        cands = make_ladder(robot, W, K, rng)
+        fj = np.full(W, 100.0)
+        for pname in profiles:
+            p = get_profile(pname)
+            wall = cpu = math.inf
+            sel = None
+            for _ in range(reps):
+                t0, c0 = time.perf_counter(), time.process_time()
+                sel = select(robot, cands, p, q_start, fj)
+                wall, cpu = min(wall, time.perf_counter() - t0), min(cpu, time.process_time() - c0)
+            assert sel is not None and sel.status == "ok", sel
+            digest = hashlib.sha1(np.asarray(sel.index, dtype=np.int64).tobytes()).hexdigest()[:12]
+            print(f"{W:>9} {K:>3} {pname:<18} {wall:>8.3f} {cpu:>8.3f} {sel.cost!r:>22}  {digest}", flush=True)
+    return 0
+
+
 # ----------------------------------------------------------------------------- main
 def rel_err(a: float, b: float) -> float:
     return abs(a - b) / max(abs(a), abs(b), 1e-300)
@@ -319,9 +348,21 @@ def main(argv=None) -> int:
                          "(uniform profile; see the module docstring for its interface); skipped when not given")
     ap.add_argument("--pair-k", type=int, default=None,
                     help=f"candidates per rung of the large rung pair (default {MAX_CANDIDATES}; 1500 with --quick)")
+    ap.add_argument("--rows", default=None, metavar="WxK,...",
+                    help="only these ladders, e.g. 10000x64,100000x16 (default: the issue-17 rows; the --quick ones with --quick)")
+    ap.add_argument("--profiles", default=None, metavar="NAME,...",
+                    help=f"only these weight profiles (default: {','.join(PROFILES)})")
+    ap.add_argument("--no-baselines", action="store_true",
+                    help="time select only (no plain-Python, dijkstra or large-pair runs): for comparing two trees of "
+                         "the code in one session, each with its own PYTHONPATH")
     args = ap.parse_args(argv)
     robot = robots.load(args.robot)
     rows = QUICK_ROWS if args.quick else FULL_ROWS
+    if args.rows:
+        rows = [tuple(int(x) for x in r.lower().split("x")) for r in args.rows.split(",")]
+    profiles = args.profiles.split(",") if args.profiles else PROFILES
+    if args.no_baselines:
+        return select_only(robot, rows, profiles)
     W_py = args.py_waypoints or (20 if args.quick else 200)
     reps = 3
     try:
@@ -348,7 +389,7 @@ def main(argv=None) -> int:
         cands = make_ladder(robot, W, K, rng)
         fj = np.full(W, 100.0)
         E = n_edges(W, K)
-        for pname in PROFILES:
+        for pname in profiles:
             p = get_profile(pname)
             ctx = make_context(robot, p, fj)
             start = start_side(robot, q_start)
