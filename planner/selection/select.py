@@ -12,7 +12,7 @@ The minimum over all paths is found exactly by the Viterbi recursion
 keeping only the back-pointers (uint8 or uint16, W x K bytes or twice that). The edge terms of
 many moves are computed at once, in batches of consecutive rungs of at most
 :data:`BATCH_ENTRIES` entries together ((B, Kb, Ka) arrays, short rungs padded with candidates
-of cost inf); only the min-plus step runs rung by rung, two numpy calls per rung. A move between
+of cost inf); only the min-plus step runs rung by rung, four numpy calls per rung. A move between
 large rungs is a batch of its own, computed in blocks of whole rows, so memory stays bounded
 whatever the rung sizes (the work still grows as the product of the two rung sizes:
 :data:`planner.selection.candidates.MAX_CANDIDATES` bounds each rung). Every entry is the same
@@ -197,12 +197,15 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
 #: Most (to, from) entries of the moves computed together in one batch of consecutive rungs
 #: (B moves of Kb x Ka entries each, B * Kb * Ka at most this, and at most ``block``): the edge
 #: terms of the batch are evaluated at once, (B, Kb, Ka) arrays of 0.5 MB that stay in the
-#: cache; only the min-plus step ``min_a (A(a) + E(a, b))`` runs rung by rung (two numpy calls
-#: per rung, three with node terms), and the argmin of the whole batch is one call after it.
+#: cache; only the min-plus step ``min_a (A(a) + E(a, b))`` runs rung by rung (four numpy calls
+#: per rung, five with node terms: add, argmin, the row offsets, the gather of the minima).
 #: Measured (uniform profile, same run, 2**13 / 2**14 / 2**15 / 2**16 entries): 5k x 64 1.28 /
 #: 1.15 / 1.0 / 0.81, 50k x 16 1.48 / 1.28 / 1.0 / 1.16 (the per-batch overhead below, the
 #: cache above): rungs of fewer than :data:`~planner.selection.costs.SHORT_ROWS` candidates
-#: take half of it.
+#: take half of it. Again with the reused buffers (process time, best of 3 x 3 rounds, 2**15 /
+#: 2**16 / 2**17 / 2**18): 10k x 64 0.465 / 0.405 / 0.383 / 0.371 s, 100k x 16 1.09 / 1.17 /
+#: 1.16 / 1.10 s, the 10,000-waypoint grid job (rungs of 32-48) 0.245 / 0.235 / 0.241 / 0.257 s:
+#: kept at 2**16, the best on the grid job.
 BATCH_ENTRIES = 1 << 16
 
 
