@@ -64,7 +64,7 @@ class Layout:
         kinds: dict[int, str] = {}
         for kind, k in self.slots:              # a column's first slot says its kind, as by column
             kinds.setdefault(k, kind)
-        cols = {}
+        cols: dict[int, np.ndarray] = {}
         for kind, fields in (("f", fixed_fields), ("i", int_fields)):
             ks = sorted(k for k, kd in kinds.items() if kd == kind)
             if ks:
