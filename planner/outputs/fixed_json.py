@@ -140,8 +140,21 @@ def fixed_field(x: np.ndarray, frac: int = FRACTION_DIGITS) -> np.ndarray:
     """Floats ``x`` (N,), each ``|x| < 2**53``, as JSON numbers with ``frac`` decimals: the
     (N, W) uint8 matrix of their text, right-aligned. Raises ``ValueError`` for a value out of
     that range or not finite."""
+    ip, f, neg = _fixed_parts(x, frac)
+    head = _int_part(ip, neg)
+    out = np.empty((len(x), head.shape[1] + 1 + frac), dtype=np.uint8)
+    out[:, :head.shape[1]] = head
+    out[:, head.shape[1]] = _DOT
+    out[:, head.shape[1] + 1:] = _digits(f, frac)
+    return out
+
+
+def _fixed_parts(x: np.ndarray, frac: int):
+    """The integer parts, the ``frac``-digit fractions (rounded, carried) and the signs to print
+    of floats ``x`` (any shape, each ``|x| < 2**53``; a ``ValueError`` otherwise): the arithmetic of
+    :func:`fixed_field` and :func:`fixed_fields`, element by element."""
     a = np.abs(x)
-    if len(a) and not a.max() < 2.0 ** 53:
+    if a.size and not a.max() < 2.0 ** 53:
         raise ValueError("write_mcap: a value is too large (or not finite) for the fixed-point text")
     ip = np.floor(a)
     f = np.rint((a - ip) * 10.0 ** frac).astype(np.int64)
@@ -149,12 +162,7 @@ def fixed_field(x: np.ndarray, frac: int = FRACTION_DIGITS) -> np.ndarray:
     f[carry] = 0
     ip = ip.astype(np.int64) + carry
     neg = (x < 0) & ((ip > 0) | (f > 0))          # no "-0.000..."
-    head = _int_part(ip, neg)
-    out = np.empty((len(x), head.shape[1] + 1 + frac), dtype=np.uint8)
-    out[:, :head.shape[1]] = head
-    out[:, head.shape[1]] = _DOT
-    out[:, head.shape[1] + 1:] = _digits(f, frac)
-    return out
+    return ip, f, neg
 
 
 def _widths(ip: np.ndarray) -> list[int]:
@@ -185,15 +193,7 @@ def fixed_fields(x: np.ndarray, frac: int = FRACTION_DIGITS) -> list[np.ndarray]
     """:func:`fixed_field` of every column of ``x`` (M, K) (M >= 1) in one pass: a list of K
     (M, W_k) uint8 matrices, each the bytes :func:`fixed_field` gives for that column (the same
     arithmetic, element by element; each column's integer part as wide as its own widest)."""
-    a = np.abs(x)
-    if not a.max() < 2.0 ** 53:
-        raise ValueError("write_mcap: a value is too large (or not finite) for the fixed-point text")
-    ip = np.floor(a)
-    f = np.rint((a - ip) * 10.0 ** frac).astype(np.int64)
-    carry = f >= 10 ** frac
-    f[carry] = 0
-    ip = ip.astype(np.int64) + carry
-    neg = (x < 0) & ((ip > 0) | (f > 0))          # no "-0.000..."
+    ip, f, neg = _fixed_parts(x, frac)
     M, K = x.shape
     head = _int_part(ip.ravel(), neg.ravel())
     Wh = head.shape[1]
