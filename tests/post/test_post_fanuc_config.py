@@ -5,6 +5,7 @@ changed by hand is refused naming the move."""
 
 import math
 import re
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -73,7 +74,7 @@ def test_the_label_table_agrees_with_the_geometry(name):
     """For random in-limit joints the letters from the geometry are the planner's labels of that
     IK solution through the table, every branch is seen, and the 8 branches have 8 CONFIGs."""
     rob = robots.load(name)
-    rng = np.random.default_rng(hash(name) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))    # not hash(): str hashes change per process
     seen = set()
     for _ in range(400):
         q = rob.lower + (rob.upper - rob.lower) * rng.uniform(0, 1, 6)
