@@ -66,7 +66,7 @@ from ..solution import IKSolution, pose_status, pose_status_single
 from ..tolerances import ORTHONORMAL_TOL, REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
 from ..transforms import check_pose_single, invert_transform
 from ._chunks import batch_inputs, chunk_rows, for_chunks, single_refs, solver_constants
-from .spherical_single import ik_single, ik_single_batched
+from .spherical_single import frame_prime, ik_single, ik_single_batched
 
 _PACK_Q = struct.Struct("48d")
 
@@ -355,33 +355,8 @@ def _solve_chunk(C: IKConstants, JM: JointMap, A, theta_ref, q_out, valid_out, w
     m = A.shape[1]
     mul, add, sub, neg = np.multiply, np.add, np.subtract, np.negative
     # --- step 1: T' = L T K; only its x and z axes and origin are needed
-    rx = [A[0], A[4], A[8]]
-    ry = [A[1], A[5], A[9]]
-    rz = [A[2], A[6], A[10]]
-    pp = [A[3], A[7], A[11]]
-    if not C.identity_right_rot:
-        RK = C.RK
-        rx_n = [rx[i] * RK[0, 0] + ry[i] * RK[1, 0] + rz[i] * RK[2, 0] for i in range(3)]
-        rz_n = [rx[i] * RK[0, 2] + ry[i] * RK[1, 2] + rz[i] * RK[2, 2] for i in range(3)]
-    else:
-        rx_n, rz_n = rx, rz
-    pk = C.pK
-    for i in range(3):
-        acc = pp[i]
-        for col, kcoef in ((rx, pk[0]), (ry, pk[1]), (rz, pk[2])):
-            if kcoef:
-                acc = acc + col[i] * kcoef
-        pp[i] = acc
-    rx, rz = rx_n, rz_n
-    if not C.identity_left:
-        RL = C.RL
-        rx = [RL[i, 0] * rx[0] + RL[i, 1] * rx[1] + RL[i, 2] * rx[2] for i in range(3)]
-        rz = [RL[i, 0] * rz[0] + RL[i, 1] * rz[1] + RL[i, 2] * rz[2] for i in range(3)]
-        pp = [RL[i, 0] * pp[0] + RL[i, 1] * pp[1] + RL[i, 2] * pp[2] for i in range(3)]
-    pp = [pp[i] + C.pL[i] if C.pL[i] else pp[i] for i in range(3)]
-    wx = pp[0] - C.b6 * rz[0] if C.b6 else pp[0]
-    wy = pp[1] - C.b6 * rz[1] if C.b6 else pp[1]
-    wz = pp[2] - C.b6 * rz[2] if C.b6 else pp[2]
+    rx, rz, (wx, wy, wz) = frame_prime(C, [A[0], A[4], A[8]], [A[1], A[5], A[9]], [A[2], A[6], A[10]],
+                                       [A[3], A[7], A[11]])
 
     U, B, _ = _work(m)            # per-shoulder (13, 2, m) and per-arm-branch (13, 4, m) buffers, reused as values die
     B3 = B.reshape(13, 2, 2, m)   # the same, (elbow, shoulder, m): per-shoulder values broadcast over elbows

@@ -289,6 +289,40 @@ def _bounds(JM, phi: float):
     return arm_b, wr_b, b5
 
 
+def frame_prime(C, rx, ry, rz, pp):
+    """Step 1 of the spherical solvers: ``T' = L T K`` from the target's axes ``rx, ry, rz`` and
+    origin ``pp`` (three floats each, or three arrays of a chunk's poses), and the wrist centre
+    ``w = p' - b6 z'``: returns ``(x', z', w)``, each three floats or arrays. One code for
+    :func:`ik_single_batched` and the batched chunk solver
+    (:func:`kinematics.solvers.spherical._solve_chunk`): the same operations in the same order
+    on floats and on arrays, terms with a zero constant left out, so the same numbers."""
+    if not C.identity_right_rot:
+        RK = C.RK_list
+        rx_n = [rx[i] * RK[0][0] + ry[i] * RK[1][0] + rz[i] * RK[2][0] for i in range(3)]
+        rz_n = [rx[i] * RK[0][2] + ry[i] * RK[1][2] + rz[i] * RK[2][2] for i in range(3)]
+    else:
+        rx_n, rz_n = rx, rz
+    pk = C.pK_list
+    pp = list(pp)
+    for i in range(3):
+        acc = pp[i]
+        for col, kcoef in ((rx, pk[0]), (ry, pk[1]), (rz, pk[2])):
+            if kcoef:
+                acc = acc + col[i] * kcoef
+        pp[i] = acc
+    rx, rz = rx_n, rz_n
+    if not C.identity_left:
+        RL = C.RL_list
+        rx = [RL[i][0] * rx[0] + RL[i][1] * rx[1] + RL[i][2] * rx[2] for i in range(3)]
+        rz = [RL[i][0] * rz[0] + RL[i][1] * rz[1] + RL[i][2] * rz[2] for i in range(3)]
+        pp = [RL[i][0] * pp[0] + RL[i][1] * pp[1] + RL[i][2] * pp[2] for i in range(3)]
+    pL = C.pL_list
+    pp = [pp[i] + pL[i] if pL[i] else pp[i] for i in range(3)]
+    b6 = C.b6
+    w = [pp[i] - b6 * rz[i] if b6 else pp[i] for i in range(3)]
+    return rx, rz, w
+
+
 def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     """All 8 branches of one pose with the batched solver's arithmetic, operation for operation
     (:func:`kinematics.solvers.spherical._solve_chunk`; ``math``'s atan2, acos, sqrt, cos and
@@ -306,32 +340,7 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     """
     (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = T[0], T[1], T[2]
     # --- step 1: T' = L T K
-    rx, ry, rz, pp = [r00, r10, r20], [r01, r11, r21], [r02, r12, r22], [p0, p1, p2]
-    if not C.identity_right_rot:
-        RK = C.RK_list
-        rx_n = [rx[i] * RK[0][0] + ry[i] * RK[1][0] + rz[i] * RK[2][0] for i in range(3)]
-        rz_n = [rx[i] * RK[0][2] + ry[i] * RK[1][2] + rz[i] * RK[2][2] for i in range(3)]
-    else:
-        rx_n, rz_n = rx, rz
-    pk = C.pK_list
-    for i in range(3):
-        acc = pp[i]
-        for col, kcoef in ((rx, pk[0]), (ry, pk[1]), (rz, pk[2])):
-            if kcoef:
-                acc = acc + col[i] * kcoef
-        pp[i] = acc
-    rx, rz = rx_n, rz_n
-    if not C.identity_left:
-        RL = C.RL_list
-        rx = [RL[i][0] * rx[0] + RL[i][1] * rx[1] + RL[i][2] * rx[2] for i in range(3)]
-        rz = [RL[i][0] * rz[0] + RL[i][1] * rz[1] + RL[i][2] * rz[2] for i in range(3)]
-        pp = [RL[i][0] * pp[0] + RL[i][1] * pp[1] + RL[i][2] * pp[2] for i in range(3)]
-    pL = C.pL_list
-    pp = [pp[i] + pL[i] if pL[i] else pp[i] for i in range(3)]
-    b6 = C.b6
-    wx = pp[0] - b6 * rz[0] if b6 else pp[0]
-    wy = pp[1] - b6 * rz[1] if b6 else pp[1]
-    wz = pp[2] - b6 * rz[2] if b6 else pp[2]
+    rx, rz, (wx, wy, wz) = frame_prime(C, [r00, r10, r20], [r01, r11, r21], [r02, r12, r22], [p0, p1, p2])
     x0, x1, x2 = rx
     z0, z1, z2 = rz
 
