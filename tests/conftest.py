@@ -29,6 +29,19 @@ SOLVABLE = [n for n in ROBOT_NAMES if solver_class(load(n)) is not None]
 SPHERICAL = [n for n in SOLVABLE if solver_class(load(n)) == "spherical"]
 
 
+@pytest.fixture(scope="module")
+def paper_path():
+    """The paper job's path as the paper profile selects it: (robot, joints (W + 1, 6) from the
+    start, fj (W,), pl (W,)), for the time-law tests."""
+    from planner.job import load_job
+    from planner.pipeline import run_selection
+    rep = run_selection(load_job(str(ROOT / "experiments/jobs/paper_box.toml")), "paper")
+    path = np.vstack([rep.q_start, rep.selection.q])
+    fj = np.array([w.fj for w in rep.job.waypoints], float)
+    pl = np.array([w.pl for w in rep.job.waypoints])
+    return rep.robot, path, fj, pl
+
+
 @pytest.fixture(params=ROBOT_NAMES)
 def robot(request):
     """Every library robot (FK-only tests)."""

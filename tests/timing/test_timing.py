@@ -15,17 +15,8 @@ from planner.timing.ptp import ruckig_segment
 from planner.timing.limits import move_limits
 
 
-@pytest.fixture(scope="module")
-def paper():
-    rep = run_selection(load_job("experiments/jobs/paper_box.toml"), "paper")
-    path = np.vstack([rep.q_start, rep.selection.q])
-    fj = np.array([w.fj for w in rep.job.waypoints], float)
-    pl = np.array([w.pl for w in rep.job.waypoints])
-    return rep.robot, path, fj, pl
-
-
-def test_ptp_stop_at_every_waypoint(paper):
-    robot, path, fj, pl = paper
+def test_ptp_stop_at_every_waypoint(paper_path):
+    robot, path, fj, pl = paper_path
     tr = time_path(robot, path, fj, np.zeros_like(pl))
     assert tr.mode == "ptp" and np.all(np.diff(tr.t) > 0) and tr.t[0] == 0
     np.testing.assert_allclose(tr.q[tr.waypoint_sample], path[1:], atol=1e-6)
@@ -35,8 +26,8 @@ def test_ptp_stop_at_every_waypoint(paper):
     np.testing.assert_allclose(tr.t[1:10] - tr.t[:9], 0.004)
 
 
-def test_ptp_blended_is_faster_and_passes_waypoints_moving(paper):
-    robot, path, fj, pl = paper
+def test_ptp_blended_is_faster_and_passes_waypoints_moving(paper_path):
+    robot, path, fj, pl = paper_path
     stop = time_path(robot, path, fj, np.zeros_like(pl))
     blend = time_path(robot, path, fj, np.full_like(pl, 60))
     assert blend.duration < stop.duration
@@ -102,20 +93,20 @@ def test_random_jobs_verify(name, mode):
     assert tr.duration > 0
 
 
-def test_fixed_too_short_is_rejected(paper):
-    robot, path, fj, pl = paper
+def test_fixed_too_short_is_rejected(paper_path):
+    robot, path, fj, pl = paper_path
     with pytest.raises(TrajectoryViolation, match=r"(jerk|velocity|acceleration) at a sample: J\d .* exceeds its limit"):
         time_path(robot, path, fj, pl, mode="fixed", durations=min_durations(robot, path, fj) * 0.9)
 
 
-def _ok_ptp(paper):
-    robot, path, fj, pl = paper
+def _ok_ptp(paper_path):
+    robot, path, fj, pl = paper_path
     pl0 = np.zeros_like(pl)
     return robot, path, fj, pl0, time_path(robot, path, fj, pl0)
 
 
-def test_verifier_rejects_a_velocity_spike(paper):
-    robot, path, fj, pl, tr = _ok_ptp(paper)
+def test_verifier_rejects_a_velocity_spike(paper_path):
+    robot, path, fj, pl, tr = _ok_ptp(paper_path)
     qd = tr.qd.copy()
     k = tr.waypoint_sample[2] - 40
     qd[k, 1] = move_limits(robot, fj[2]).vel[1] * 1.001
@@ -123,8 +114,8 @@ def test_verifier_rejects_a_velocity_spike(paper):
         verify(robot, dataclasses.replace(tr, qd=qd), path, fj, pl)
 
 
-def test_verifier_rejects_a_position_outside_limits_between_samples(paper):
-    robot, path, fj, pl, tr = _ok_ptp(paper)
+def test_verifier_rejects_a_position_outside_limits_between_samples(paper_path):
+    robot, path, fj, pl, tr = _ok_ptp(paper_path)
     seg = tr.segments[3]
     # push J2's position profile just past its limit: the samples are then checked on the
     # original trajectory, only the segment (between the samples) is off
@@ -138,8 +129,8 @@ def test_verifier_rejects_a_position_outside_limits_between_samples(paper):
         verify(robot, dataclasses.replace(tr, segments=segs), path, fj, pl)
 
 
-def test_verifier_rejects_missed_waypoint_time_and_bent_line(paper):
-    robot, path, fj, pl, tr = _ok_ptp(paper)
+def test_verifier_rejects_missed_waypoint_time_and_bent_line(paper_path):
+    robot, path, fj, pl, tr = _ok_ptp(paper_path)
     q = tr.q.copy()
     q[tr.waypoint_sample[4], 0] += 2e-6
     with pytest.raises(TrajectoryViolation, match=r"waypoint: waypoints\[4\] missed by 2e-06 rad on J1"):
@@ -175,8 +166,8 @@ def test_stop_moves_stay_straight_on_a_long_random_job():
     np.testing.assert_allclose(tr.q[tr.waypoint_sample], q[1:], atol=1e-6)
 
 
-def test_optimised_blending_is_never_slower_than_the_heuristic(paper):
-    robot, path, fj, pl = paper
+def test_optimised_blending_is_never_slower_than_the_heuristic(paper_path):
+    robot, path, fj, pl = paper_path
     for level in (10, 50, 100):
         plv = np.full_like(pl, level)
         h = time_path(robot, path, fj, plv, blend="heuristic").duration
@@ -187,8 +178,8 @@ def test_optimised_blending_is_never_slower_than_the_heuristic(paper):
         time_path(robot, path, fj, np.full_like(pl, 10), blend="heuristic").duration
 
 
-def test_smooth_mode_with_torque_limits(paper):
-    robot, path, fj, pl = paper
+def test_smooth_mode_with_torque_limits(paper_path):
+    robot, path, fj, pl = paper_path
     assert robot.max_torque is not None and robot.inertia is not None   # lai6r's estimated model
     sm = time_path(robot, path, fj, pl, mode="smooth")
     ptp = time_path(robot, path, fj, np.zeros_like(pl))

@@ -7,8 +7,6 @@ import numpy as np
 import pytest
 
 from conftest import load
-from planner.job import load_job
-from planner.pipeline import run_selection
 from planner.timing import TrajectoryViolation, time_path, verify
 from planner.timing.limits import move_limits
 from planner.timing.ptp import ruckig_segment, stop_durations
@@ -164,21 +162,12 @@ def test_phase_stack_evaluate_sorted_equals_evaluate():
     assert all(len(x) == 0 for x in stack.evaluate_sorted(seg[:0], tau[:0]))
 
 
-@pytest.fixture(scope="module")
-def paper():
-    rep = run_selection(load_job("experiments/jobs/paper_box.toml"), "paper")
-    path = np.vstack([rep.q_start, rep.selection.q])
-    fj = np.array([w.fj for w in rep.job.waypoints], float)
-    pl = np.array([w.pl for w in rep.job.waypoints])
-    return rep.robot, path, fj, pl
-
-
 @pytest.mark.parametrize("which", ["stop", "blend"])
-def test_paper_job_samples_equal_fresh_segments_evaluated_one_by_one(paper, which):
+def test_paper_job_samples_equal_fresh_segments_evaluated_one_by_one(paper_path, which):
     """The paper job's ptp trajectory: every segment equals the one new ruckig objects give, and
     every sample equals that segment's own evaluation at its local time (the per-segment loop
     the stacked sampler replaced)."""
-    robot, path, fj, pl = paper
+    robot, path, fj, pl = paper_path
     tr = time_path(robot, path, fj, np.zeros_like(pl) if which == "stop" else pl)
     starts = np.concatenate([tr.segment_start, [tr.t[-1]]])
     z = np.zeros(6)
@@ -200,8 +189,8 @@ def verify_one_by_one(monkeypatch, *args, **kw):
         return V.verify(*args, **kw)
 
 
-def test_batched_verifier_margins_equal_the_loop(paper, monkeypatch):
-    robot, path, fj, pl = paper
+def test_batched_verifier_margins_equal_the_loop(paper_path, monkeypatch):
+    robot, path, fj, pl = paper_path
     rng = np.random.default_rng(9)
     cases = [(robot, path, fj, pl)]
     for name in ("kuka_kr6_r700_sixx", "staubli_tx40", "lai6r"):
@@ -224,10 +213,10 @@ def test_batched_verifier_margins_equal_the_loop(paper, monkeypatch):
 
 
 @pytest.mark.parametrize("limit", ["vel", "acc", "jerk", "position", "straight", "reach"])
-def test_batched_verifier_raises_the_loops_error(paper, monkeypatch, limit):
+def test_batched_verifier_raises_the_loops_error(paper_path, monkeypatch, limit):
     """A trajectory the loop rejects is rejected with the loop's message (the first violation)."""
     import dataclasses
-    robot, path, fj, pl = paper
+    robot, path, fj, pl = paper_path
     tr = time_path(robot, path, fj, np.zeros_like(pl))
     q, qd, qdd, jk = tr.q.copy(), tr.qd.copy(), tr.qdd.copy(), tr.jerk.copy()
     k = tr.waypoint_sample[2] + 5
