@@ -209,45 +209,16 @@ class PhaseStack:
         self.end = np.take_along_axis(self.starts, self.count[:, None, None], axis=2)[:, :, 0]
         self._ends_by_phase = np.ascontiguousarray(self.starts[:, :, 1:].reshape(S * n, P).T)   # (P, S n)
 
-    def evaluate(self, seg: np.ndarray, tau: np.ndarray):
-        """:meth:`PhaseSegment.evaluate` of segment ``seg[m]`` at its local time ``tau[m]``, for
-        every m: (m, n) each, the same numbers bit for bit."""
-        tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration[seg])
-        n, P = self.n, self.P
-        row = seg[:, None] * n + np.arange(n)[None, :]          # (m, n): the (segment, joint) of each value
-        # phase of each (sample, joint): how many phase ends lie at or before tau (flat gathers:
-        # numpy's indexing with several index arrays is several times slower)
-        ends = self._ends_by_phase
-        k = np.zeros(row.shape, dtype=np.intp)
-        for ph in range(P):
-            k += ends[ph].take(row) <= tau[:, None]
-        np.minimum(k, (self.count[seg] - 1)[:, None], out=k)
-        at, at1 = row * P + k, row * (P + 1) + k
-        s = np.minimum(tau[:, None] - self.starts.reshape(-1).take(at1), self.t.reshape(-1).take(at))
-        j, a, v, p = (self.j.reshape(-1).take(at), self.a.reshape(-1).take(at1), self.v.reshape(-1).take(at1),
-                      self.p.reshape(-1).take(at1))
-        q = p + s * (v + s * (a / 2.0 + s * j / 6.0))
-        qd = v + s * (a + s * j / 2.0)
-        qdd = a + s * j
-        jk = j.copy()
-        hold = tau[:, None] >= self.end[seg]
-        if hold.any():
-            q = np.where(hold, self.p[seg, :, -1], q)
-            qd = np.where(hold, self.v[seg, :, -1], qd)
-            qdd = np.where(hold, self.a[seg, :, -1], qdd)
-            jk[hold] = 0.0
-        return q, qd, qdd, jk
-
     def evaluate_sorted(self, seg: np.ndarray, tau: np.ndarray, out=None):
-        """:meth:`evaluate` for samples in order of segment, and of time within a segment (what
-        :func:`sample_segments` passes): the same numbers bit for bit, in a fraction of the numpy
-        passes. Each (segment, joint)'s phase of a sample is not counted sample by sample: one
-        search finds, for every phase end, the first sample at or after it (the samples' keys
-        ``seg + i tau`` are sorted, and numpy orders complex numbers by real part, then
-        imaginary: the comparisons are ``seg`` and ``tau`` themselves, exact), and a running sum
-        over the samples of those first samples gives each sample's count of phase ends at or
-        before it, as :meth:`evaluate` counts them. ``out``: four (m, n) arrays to write q, qd,
-        qdd and jerk into (returned)."""
+        """:meth:`PhaseSegment.evaluate` of segment ``seg[m]`` at its local time ``tau[m]``, for
+        every m, the samples in order of segment and of time within a segment (what
+        :func:`sample_segments` passes): (m, n) each, the same numbers bit for bit. A sample's
+        phase is not counted phase end by phase end: one search finds, for every phase end, the
+        first sample at or after it (the samples' keys ``seg + i tau`` are sorted, and numpy
+        orders complex numbers by real part, then imaginary: the comparisons are ``seg`` and
+        ``tau`` themselves, exact), and a running sum over the samples of those first samples
+        gives each sample's count of phase ends at or before it, as the segment's evaluation
+        counts them. ``out``: four (m, n) arrays to write q, qd, qdd and jerk into (returned)."""
         seg = np.asarray(seg)
         tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration[seg])
         m = len(tau)
@@ -434,8 +405,8 @@ MAX_SAMPLES = 5_000_000
 
 #: samples evaluated per PhaseStack call in :func:`sample_segments`: bounds its temporaries,
 #: and keeps them in the cache. Measured (200 moves, 16k samples, CPU time, same run): 1,024 /
-#: 2,048 / 4,096 / 16,384 samples a chunk 0.37 / 0.34 / 0.74 / 0.81x the time of one
-#: :meth:`PhaseStack.evaluate` per 16,384
+#: 2,048 / 4,096 / 16,384 samples a chunk 0.37 / 0.34 / 0.74 / 0.81x the time of the
+#: stack's earlier evaluation (a count of phase ends per sample, removed) per 16,384
 SAMPLE_CHUNK = 1 << 11
 #: segments stacked together in :func:`sample_segments` (a stack is 300 bytes a segment)
 STACK_CHUNK = 1 << 10

@@ -126,11 +126,12 @@ def test_phase_stack_evaluate_and_extrema_equal_each_segment():
     segs = random_segments(robot, rng, 45)
     assert len({s.t.shape[1] for s in segs}) > 1            # padded and unpadded segments together
     stack = PhaseStack(segs)
-    # local times inside, at the phase boundaries, at and past the end, before the start
-    taus = [np.concatenate([rng.uniform(-0.01, s.duration + 0.01, 30), np.cumsum(s.t[0]), [0.0, s.duration]])
+    # local times inside, at the phase boundaries, at and past the end, before the start (sorted:
+    # the stack evaluates samples in order, as sample_segments has them)
+    taus = [np.sort(np.concatenate([rng.uniform(-0.01, s.duration + 0.01, 30), np.cumsum(s.t[0]), [0.0, s.duration]]))
             for s in segs]
     seg = np.concatenate([np.full(len(x), i) for i, x in enumerate(taus)])
-    got = stack.evaluate(seg, np.concatenate(taus))
+    got = stack.evaluate_sorted(seg, np.concatenate(taus))
     ref = [np.concatenate(r) for r in zip(*(s.evaluate(x) for s, x in zip(segs, taus)))]
     for g, r in zip(got, ref):
         assert np.array_equal(g, r)
@@ -138,10 +139,11 @@ def test_phase_stack_evaluate_and_extrema_equal_each_segment():
         assert np.array_equal(g, np.array(r))
 
 
-def test_phase_stack_evaluate_sorted_equals_evaluate():
-    """The sampler's search-based phase lookup against evaluate()'s count of phase ends, bit for
-    bit: sorted local times at every phase end of every joint, just before and after them, past
-    the end (holds), and chunks that start and stop inside a segment (as sample_segments cuts)."""
+def test_phase_stack_evaluate_sorted_equals_each_segment_in_chunks():
+    """The sampler's search-based phase lookup against each segment's own count of phase ends,
+    bit for bit: sorted local times at every phase end of every joint, just before and after
+    them, past the end (holds), and chunks that start and stop inside a segment (as
+    sample_segments cuts)."""
     robot = load("abb_irb1200")
     rng = np.random.default_rng(11)
     segs = random_segments(robot, rng, 45)
@@ -156,7 +158,8 @@ def test_phase_stack_evaluate_sorted_equals_evaluate():
     cuts = [0, *sorted(rng.choice(np.arange(1, len(tau)), 12, replace=False)), len(tau)]
     for lo, hi in zip(cuts[:-1], cuts[1:]):
         got = stack.evaluate_sorted(seg[lo:hi], tau[lo:hi])
-        ref = stack.evaluate(seg[lo:hi], tau[lo:hi])
+        part = [(k, seg[lo:hi] == k) for k in np.unique(seg[lo:hi])]
+        ref = [np.concatenate(r) for r in zip(*(segs[k].evaluate(tau[lo:hi][m]) for k, m in part))]
         for g, r in zip(got, ref):
             assert np.array_equal(g, r)
     assert all(len(x) == 0 for x in stack.evaluate_sorted(seg[:0], tau[:0]))
