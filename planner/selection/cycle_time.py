@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from ..timing.stop_time import _CEIL_SLACK, BOUNDARY_REL, joint_stop_times, tiny_moves
+from ..timing.stop_time import BOUNDARY_REL, CEIL_SLACK, joint_stop_times, tiny_moves
 
 METHODS = ("closed-form", "ruckig")
 
@@ -105,7 +105,7 @@ def stop_duration_matrix(robot, q_from: np.ndarray, q_to: np.ndarray, fj: float,
     d = np.concatenate([(ub[:, None] - ua[None, :]).ravel() for (ua, _), (ub, _) in uniq])
     sizes = [len(ua) * len(ub) for (ua, _), (ub, _) in uniq]
     t_all = joint_stop_times(d, np.repeat(v, sizes), np.repeat(a, sizes), np.repeat(j, sizes))
-    x = t_all / dt - _CEIL_SLACK
+    x = t_all / dt - CEIL_SLACK
     k = np.ceil(x)
     g_all = np.where(k > 0, k * dt, t_all)          # ruckig_segment's stretch: k periods (a zero move: T)
     near_all = np.abs(x - np.rint(x)) < BOUNDARY_REL * np.abs(x) + 1e-12

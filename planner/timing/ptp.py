@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import TimingError
 from ..registry import BLENDS
 from .limits import MoveLimits, move_limits, pl_fraction
+from .stop_time import CEIL_SLACK, stretched_stop_durations
 from .trajectory import PhaseSegment, Trajectory, phase_segment, profile_values, sample_segments, segment_of_row
 
 if TYPE_CHECKING:
@@ -194,7 +195,7 @@ def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits
 def _whole_periods(duration: float, dt: float) -> int:
     """The number of control periods a rest-to-rest move of continuous ``duration`` is stretched to
     (0 for a move of zero length: it keeps its zero duration)."""
-    return int(math.ceil(duration / dt - 1e-9))
+    return int(math.ceil(duration / dt - CEIL_SLACK))
 
 
 def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004, method: str = "closed-form") -> np.ndarray:
@@ -235,7 +236,6 @@ def stop_durations(robot, q_from, q_to, fj, dt: float = 0.004, method: str = "cl
 
 def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
     """:func:`stop_durations` (closed form) with each move's limits given."""
-    from .stop_time import stretched_stop_durations
     if not len(q_from):
         return np.empty(0)
     v, a, j = (np.array([getattr(x, f) for x in limits]) for f in ("vel", "acc", "jerk"))

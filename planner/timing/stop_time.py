@@ -25,8 +25,9 @@ import numpy as np
 #: from the change, is decided by the closed form up to n ~ 1e4 (common: round limits, moves of
 #: 180 deg)
 BOUNDARY_REL = 1e-13
-#: ruckig_segment's own rounding of the stretch to whole periods (planner/timing/ptp.py)
-_CEIL_SLACK = 1e-9
+#: the slack of the stretch to whole periods, ``ceil(T / dt - CEIL_SLACK)``: ruckig_segment's own
+#: (planner/timing/ptp.py ``_whole_periods`` uses this one, so the closed form cannot drift from it)
+CEIL_SLACK = 1e-9
 
 
 def joint_stop_times(d: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -70,7 +71,7 @@ def stretched_stop_durations(d: np.ndarray, v: np.ndarray, a: np.ndarray, j: np.
     its period count (:data:`BOUNDARY_REL`) and within a period of the move's largest, or a move
     of at most one period (:func:`tiny_moves`)."""
     t = joint_stop_times(d, v, a, j)
-    x = t / dt - _CEIL_SLACK
+    x = t / dt - CEIL_SLACK
     k = np.ceil(x)
     g = np.where(k > 0, k * dt, t)           # ruckig_segment's stretch: k periods (a zero move: T)
     out = g.max(axis=1)                      # g is non-decreasing: max_j g(T_j) = g(max_j T_j)
