@@ -85,11 +85,6 @@ def fixed_text(text: str, nd: int, padded: bool = False) -> str:
     return text.replace("-" + zero, (" " if padded else "") + zero)
 
 
-def fixed6_text(text: str) -> str:
-    """:func:`fixed_text` with 6 decimals."""
-    return text.replace("-0.000000", "0.000000")
-
-
 def matrix_of_rpy_deg(rpy_deg) -> np.ndarray:
     """The rotation (3, 3) of Z-Y-X roll, pitch, yaw in degrees (``R = Rz(yaw) Ry(pitch) Rx(roll)``)."""
     from kinematics.transforms import rpy_to_matrix

@@ -1,11 +1,11 @@
 """The batched number formats the writers use (:func:`planner.post._numbers.fig17_text`,
-:func:`fixed6_text`) against the per-number formats they replace (:func:`fig17`, :func:`fixed`),
+:func:`fixed_text`) against the per-number formats they replace (:func:`fig17`, :func:`fixed`),
 on random numbers, halfway cases (k / 2^n), negative zeros, tiny, huge and non-finite values; and
 the Fig. 17 rule itself against hand-written strings."""
 
 import numpy as np
 
-from planner.post._numbers import F4, fig17, fig17_text, fixed, fixed6_text
+from planner.post._numbers import F4, fig17, fig17_text, fixed, fixed_text
 
 
 def _values():
@@ -23,9 +23,9 @@ def test_fig17_text_is_fig17_per_number():
     assert got == [f"C1={fig17(v)};" for v in vals]
 
 
-def test_fixed6_text_is_fixed_per_number():
+def test_fixed_text_6_is_fixed_per_number():
     vals = _values()
-    got = fixed6_text("|".join("A1 %.6f," % v for v in vals)).split("|")
+    got = fixed_text("|".join("A1 %.6f," % v for v in vals), 6).split("|")
     assert got == [f"A1 {fixed(v, 6)}," for v in vals]
 
 

@@ -10,7 +10,7 @@ import re
 import numpy as np
 
 from .. import Frames, JointMove, LinearMove, PostError, Program, checked_frames, planned_joints
-from .._numbers import fixed, fixed6_text, fixed_text, numbered, quat_of_rpy_deg, shortest
+from .._numbers import fixed, fixed_text, numbered, quat_of_rpy_deg, shortest
 from .config import confdata, wrist_singular
 from .syntax import NO_EXTAX, RAPID_NAME_CHARS, RAPID_RESERVED_WORDS, rapid_name
 
@@ -20,7 +20,7 @@ DEFAULT_TOOL_MASS_KG = 1.0
 _QUAT_DECIMALS, _MM_DECIMALS = 12, 6
 #: decimals of a move's time ``\T`` (s): round-off <= 5e-7 s, inside ``Abb.DURATION_TOL_S`` = 1e-6 s
 _DURATION_DECIMALS = 6
-#: a jointtarget's six axes, ``fixed(v, 6)`` each once :func:`fixed6_text` has passed
+#: a jointtarget's six axes, ``fixed(v, 6)`` each once :func:`fixed_text` (6 decimals) has passed
 _JOINTS = ",".join(["%.6f"] * 6)
 #: a robtarget's position (``fixed(v, 6)``) and quaternion (``fixed(v, 12)``), with :func:`fixed_text`
 _XYZ, _QUAT = ",".join(["%.6f"] * 3), ",".join(["%.12f"] * 4)
@@ -194,7 +194,7 @@ def emit(program: Program) -> str:
             if sp is None:                 # the speed's name and data are functions of fj (shortest digits)
                 sp = fj_names[m.fj] = _name_of("vfj", m.fj)
                 speeds[sp] = f"[{_short(50 * m.fj)}, {_short(5 * m.fj)}, 5000, 1000]"
-            j = fixed6_text(_JOINTS % tuple(float(v) for v in m.joints_deg))
+            j = fixed_text(_JOINTS % tuple(float(v) for v in m.joints_deg), 6)
             t = _time_arg(i, m)
             timed += bool(t)
             targets.append(f"LOCAL CONST jointtarget {names[i]} := [[{j}],{NO_EXTAX}];")
@@ -213,7 +213,7 @@ def emit(program: Program) -> str:
             if sp is None:
                 sp = fl_names[m.fl_mm_s] = _name_of("vfl", m.fl_mm_s)
                 speeds[sp] = f"[{_short(m.fl_mm_s)}, 500, 5000, 1000]"
-            xyz = fixed6_text(_XYZ % tuple(float(v) for v in m.xyz_mm))
+            xyz = fixed_text(_XYZ % tuple(float(v) for v in m.xyz_mm), 6)
             q = fixed_text(_QUAT % tuple(float(v) for v in quat_of_rpy_deg(m.rpy_deg)), 12)
             cft = ",".join(str(int(c)) for c in cf)
             t = _time_arg(i, m)

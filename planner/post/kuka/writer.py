@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from .. import Frames, JointMove, LinearMove, PostError, Program, checked_frames, planned_joints
-from .._numbers import fixed, fixed6_text, identifier, name_part, shortest
+from .._numbers import fixed, fixed_text, identifier, name_part, shortest
 from .config import status_turn
 from .motion import MOTION_DIGITS, MOTION_REALS, motion_params
 
@@ -22,7 +22,7 @@ FRAME_DECIMALS = 9
 GIMBAL_COS_B = 1e-12
 
 
-#: an E6AXIS's six axes, ``fixed(v, 6)`` each once :func:`fixed6_text` has passed
+#: an E6AXIS's six axes, ``fixed(v, 6)`` each once :func:`fixed_text` (6 decimals) has passed
 _E6AXIS = ", ".join(f"A{a} %.6f" for a in range(1, 7))
 
 
@@ -201,7 +201,8 @@ def emit_data(program: Program) -> str:
             if len(m.joints_deg) != 6 or not all(map(math.isfinite, m.joints_deg)):
                 raise PostError(f"kuka: move {i}: needs six finite joint values, got {m.joints_deg}")
             j = m.joints_deg
-            axes = fixed6_text(_E6AXIS % (float(j[0]), float(j[1]), float(j[2]), float(j[3]), float(j[4]), float(j[5])))
+            axes = fixed_text(_E6AXIS % (float(j[0]), float(j[1]), float(j[2]), float(j[3]), float(j[4]), float(j[5])),
+                              6)
             lines.append(f"DECL E6AXIS {names[i]}={{{axes}}}")
         elif isinstance(m, LinearMove):
             vals = [*m.xyz_mm, *m.rpy_deg]
