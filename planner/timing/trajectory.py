@@ -207,7 +207,23 @@ class PhaseStack:
         np.cumsum(self.t, axis=2, out=self.starts[:, :, 1:])
         # a segment's own end: the start after its last real phase (the padding adds 0.0 to it)
         self.end = np.take_along_axis(self.starts, self.count[:, None, None], axis=2)[:, :, 0]
-        self._ends_by_phase = np.ascontiguousarray(self.starts[:, :, 1:].reshape(S * n, P).T)   # (P, S n)
+
+    def _sampling_tables(self):
+        """What :meth:`evaluate_sorted` looks phases up in, built on its first call (the verifier
+        only bounds a stack): every phase end's key ``segment + i end`` (S n P,), in the order of
+        segment, joint and phase; its joint; ``t`` and ``j`` padded to P + 1 phases like ``p, v,
+        a`` (a zero-length last phase of zero jerk), so that one index reads all six; and each
+        segment's earliest joint end (a sample before it holds no joint)."""
+        S, n, P = self.t.shape
+        keys = np.empty((S, n, P), dtype=complex)
+        keys.real = np.arange(S)[:, None, None]
+        keys.imag = self.starts[:, :, 1:]
+        joint = np.broadcast_to(np.arange(n)[None, :, None], (S, n, P)).reshape(-1)
+        t1, j1 = np.zeros((S, n, P + 1)), np.zeros((S, n, P + 1))
+        t1[:, :, :P], j1[:, :, :P] = self.t, self.j
+        flat = tuple(x.reshape(-1) for x in (self.starts, t1, j1, self.a, self.v, self.p))
+        self._tables = (keys.reshape(-1), joint, flat, self.end.min(axis=1))
+        return self._tables
 
     def evaluate_sorted(self, seg: np.ndarray, tau: np.ndarray, out=None):
         """:meth:`PhaseSegment.evaluate` of segment ``seg[m]`` at its local time ``tau[m]``, for
@@ -218,7 +234,10 @@ class PhaseStack:
         orders complex numbers by real part, then imaginary: the comparisons are ``seg`` and
         ``tau`` themselves, exact), and a running sum over the samples of those first samples
         gives each sample's count of phase ends at or before it, as the segment's evaluation
-        counts them. ``out``: four (m, n) arrays to write q, qd, qdd and jerk into (returned)."""
+        counts them. The counts and indices are worked joint-major, (n, m), and the values
+        sample-major, with no (m, 1) operand broadcast against an (m, n) one: numpy runs such an
+        operation as m loops of n = 6 elements, 3-6x the time of one contiguous pass. ``out``:
+        four (m, n) arrays to write q, qd, qdd and jerk into (returned)."""
         seg = np.asarray(seg)
         tau = np.clip(np.asarray(tau, dtype=float), 0.0, self.duration[seg])
         m = len(tau)
@@ -227,30 +246,25 @@ class PhaseStack:
             out = tuple(np.empty((m, n)) for _ in range(4))
         if m == 0:
             return out
+        keys, joint, (starts, t1, j1, a1, v1, p1), end_min = getattr(self, "_tables", None) or self._sampling_tables()
         s0, s1 = int(seg[0]), int(seg[-1]) + 1
         key = np.empty(m, dtype=complex)
         key.real, key.imag = seg, tau
-        ends = np.empty((s1 - s0, n, P), dtype=complex)
-        ends.real = np.arange(s0, s1)[:, None, None]
-        ends.imag = self.starts[s0:s1, :, 1:]
-        first = np.searchsorted(key, ends.reshape(-1), side="left")          # (segments, n, P) flat
-        joint = np.broadcast_to(np.arange(n)[None, :, None], ends.shape).reshape(-1)
-        k = np.bincount(first * n + joint, minlength=(m + 1) * n)[:m * n].reshape(m, n)
-        np.cumsum(k, axis=0, out=k)
-        # the ends of the segments before a sample's are all at or before it: P each
-        k -= (P * (seg - s0))[:, None]
-        # past a segment's own end (its last real phase's end: the padding's ends equal it) a
-        # joint holds its final state
-        cnt = self.count[seg][:, None]
-        hold = k >= cnt
-        np.minimum(k, cnt - 1, out=k)
-        at = (seg * (n * P))[:, None] + (np.arange(n) * P)[None, :]
-        at += k
-        at1 = (seg * (n * (P + 1)))[:, None] + (np.arange(n) * (P + 1))[None, :]
-        at1 += k
-        s = np.minimum(tau[:, None] - self.starts.reshape(-1).take(at1), self.t.reshape(-1).take(at))
-        j, a, v, p = (self.j.reshape(-1).take(at), self.a.reshape(-1).take(at1), self.v.reshape(-1).take(at1),
-                      self.p.reshape(-1).take(at1))
+        first = np.searchsorted(key, keys[s0 * n * P:s1 * n * P], side="left")
+        # row d of the histogram: joint d's phase ends by the first sample at or after them
+        first += joint[:len(first)] * (m + 1)
+        k = np.bincount(first, minlength=n * (m + 1)).reshape(n, m + 1)[:, :m]
+        np.cumsum(k, axis=1, out=k)
+        # k counts the ends of the segments before a sample's too (P each): the flat index of
+        # (segment, joint, phase) in the (S, n, P + 1) arrays is
+        # seg (n (P + 1)) + d (P + 1) + k - P (seg - s0)
+        k += (seg * (n * (P + 1) - P) + P * s0)[None, :]
+        k += (np.arange(n) * (P + 1))[:, None]
+        at = np.ascontiguousarray(k.T)
+        s = np.repeat(tau, n).reshape(m, n)
+        s -= starts.take(at)
+        np.minimum(s, t1.take(at), out=s)
+        j, a, v, p = j1.take(at), a1.take(at), v1.take(at), p1.take(at)
         q, qd, qdd, jk = out
         # q = p + s * (v + s * (a / 2 + s * j / 6)), qd = v + s * (a + s * j / 2), qdd = a + s * j,
         # as evaluate() writes them (the same operations in the same order, into ``out``)
@@ -261,14 +275,18 @@ class PhaseStack:
         qd *= s
         qd += v
         np.divide(jk, 6.0, out=q)
-        q += a / 2.0
+        a /= 2.0
+        q += a
         q *= s
         q += v
         q *= s
         q += p
         jk[...] = j
-        r, c = np.nonzero(hold)
-        if len(r):
+        # past a joint's own end (its last real phase's end: the padding's ends equal it) it holds
+        # its final state; no sample of the chunk is there unless one reaches its segment's
+        # earliest joint end
+        if (tau >= end_min[seg]).any():
+            r, c = np.nonzero(tau[:, None] >= self.end[seg])
             last = seg[r]
             q[r, c], qd[r, c], qdd[r, c] = self.p[last, c, -1], self.v[last, c, -1], self.a[last, c, -1]
             jk[r, c] = 0.0
@@ -412,6 +430,16 @@ SAMPLE_CHUNK = 1 << 11
 STACK_CHUNK = 1 << 10
 
 
+def _sample_arrays(m: int):
+    """q, qd, qdd and jerk, (m, 6) each, as views of one allocation. Four separate ones cost a
+    repeated plan 2 ms of page faults per 16k samples here (of a 7.5 ms sampling): glibc hands
+    out allocations of this size from the top of its heap and gives them back to the system when
+    they are freed (its trim threshold follows the largest block freed), so every plan touched
+    fresh pages; one block of the four's size stays below the threshold it sets and is reused
+    (measured with ``getrusage``: 858 minor faults a call, then 0)."""
+    return tuple(np.empty((4, m, 6)))
+
+
 def sample_segments(segments, durations: np.ndarray, dt: float):
     """Sample consecutive segments on one grid of period ``dt``; the segment ends (multiples of
     ``dt`` when the time law discretised them) and the final time are samples."""
@@ -425,7 +453,7 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
     t = np.arange(n + 1) * dt
     if T - t[-1] > 1e-9:
         t = np.append(t, T)
-    q, qd, qdd, jk = (np.empty((len(t), 6)) for _ in range(4))
+    q, qd, qdd, jk = _sample_arrays(len(t))
     # t is sorted, so each segment's samples are one slice: [bounds[i], bounds[i + 1])
     seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segments) - 1)
     bounds = np.searchsorted(seg_of, np.arange(len(segments) + 1))
