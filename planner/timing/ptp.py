@@ -23,7 +23,7 @@ from ..errors import TimingError
 from ..registry import BLENDS
 from .limits import MoveLimits, move_limits, pl_fraction
 from .stop_time import CEIL_SLACK, stretched_stop_durations
-from .trajectory import PhaseSegment, Trajectory, phase_segment, profile_values, sample_segments, segment_of_row
+from .trajectory import PhaseSegment, Trajectory, phase_segment, profile_values, sample_segments
 
 if TYPE_CHECKING:
     from .linear import LinearSegment
@@ -157,7 +157,8 @@ class _Segments:
     def _flush(self) -> None:
         r = len(self.rows)
         if r > self.filled:
-            self.X[self.filled:r] = np.array(self.flat, dtype=float).reshape(r - self.filled, -1)
+            # (fromiter: 0.75x np.array's time on a list of floats)
+            self.X[self.filled:r] = np.fromiter(self.flat, float, len(self.flat)).reshape(r - self.filled, -1)
             self.filled = r
             self.flat.clear()
 
@@ -166,19 +167,27 @@ class _Segments:
         if not self.rows:
             return out
         self._flush()
-        X = self.X[:len(self.rows)].reshape(len(self.rows), 6, 38)
-        s = np.array([r[3] for r in self.rows])
-        if s.any():
-            ks = [r[1] for r in self.rows if r[3]]
+        R = len(self.rows)
+        X = self.X[:R].reshape(R, 6, 38)
+        stretched = [r for r, row in enumerate(self.rows) if row[3]]
+        if stretched:
+            ks = [self.rows[r][1] for r in stretched]
             k1 = np.array(ks)[:, None, None]
             k2 = np.array([k ** 2 for k in ks])[:, None, None]
             k3 = np.array([k ** 3 for k in ks])[:, None, None]
-            X[s, :, :7] = X[s, :, :7] * k1            # t k, j / k^3, v / k, a / k^2
-            X[s, :, 7:14] = X[s, :, 7:14] / k3
-            X[s, :, 22:30] = X[s, :, 22:30] / k1
-            X[s, :, 30:38] = X[s, :, 30:38] / k2
+            # t k, j / k^3, v / k, a / k^2 (in place where every move is stretched, the common case)
+            ops = ((slice(0, 7), np.multiply, k1), (slice(7, 14), np.divide, k3), (slice(22, 30), np.divide, k1),
+                   (slice(30, 38), np.divide, k2))
+            if len(stretched) == R:
+                for cols, op, k in ops:
+                    op(X[:, :, cols], k, out=X[:, :, cols])
+            else:
+                sel = np.array(stretched)
+                for cols, op, k in ops:
+                    X[sel, :, cols] = op(X[sel, :, cols], k)
+        T, J, Pp, V, A = X[:, :, :7], X[:, :, 7:14], X[:, :, 14:22], X[:, :, 22:30], X[:, :, 30:38]
         for r, (key, _, duration, _) in enumerate(self.rows):
-            out[key] = segment_of_row(X[r], duration)
+            out[key] = PhaseSegment(duration=duration, t=T[r], j=J[r], p=Pp[r], v=V[r], a=A[r])
         return out
 
 

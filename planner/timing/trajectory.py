@@ -422,10 +422,10 @@ MAX_SAMPLES = 5_000_000
 
 
 #: samples evaluated per PhaseStack call in :func:`sample_segments`: bounds its temporaries,
-#: and keeps them in the cache. Measured (200 moves, 16k samples, CPU time, same run): 1,024 /
-#: 2,048 / 4,096 / 16,384 samples a chunk 0.37 / 0.34 / 0.74 / 0.81x the time of the
-#: stack's earlier evaluation (a count of phase ends per sample, removed) per 16,384
-SAMPLE_CHUNK = 1 << 11
+#: and keeps them in the cache. Measured (200 moves, 16k samples, CPU time, same run, the
+#: joint-major lookup): 1,024 / 2,048 / 4,096 / 8,192 samples a chunk 1.33 / 1.19 / 1.0 /
+#: 1.6-2.0x the sampling time at 4,096
+SAMPLE_CHUNK = 1 << 12
 #: segments stacked together in :func:`sample_segments` (a stack is 300 bytes a segment)
 STACK_CHUNK = 1 << 10
 
