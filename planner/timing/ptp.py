@@ -136,11 +136,13 @@ class _Segments:
         self.rows: list = []            # (key, k, duration, stretched) per move read into ``flat``
         self.done: dict = {}            # key -> PhaseSegment of the moves read the general way
 
-    def add(self, key, traj, at_rest: bool) -> None:
+    def add(self, key, traj, at_rest: bool, may_brake: bool | None = None) -> None:
+        """``traj``: the move's ruckig Trajectory; ``at_rest``: it starts and ends at rest (it is
+        stretched to whole periods); ``may_brake``: a joint may brake first (default: unless at
+        rest; :func:`may_brake`)."""
         d = float(traj.duration)
         m = _whole_periods(d, self.dt) if at_rest else 0
-        # a move from rest has no brake pre-phase (ruckig brakes only from a state beyond the limits)
-        if not profile_values(traj, self.flat, brakes=not at_rest):
+        if not profile_values(traj, self.flat, brakes=not at_rest if may_brake is None else may_brake):
             seg = phase_segment(traj)
             self.done[key] = seg.stretched(m * self.dt) if m > 0 else seg
             return
@@ -189,6 +191,16 @@ class _Segments:
         for r, (key, _, duration, _) in enumerate(self.rows):
             out[key] = PhaseSegment(duration=duration, t=T[r], j=J[r], p=Pp[r], v=V[r], a=A[r])
         return out
+
+
+def may_brake(v0: list, lim: MoveLimits) -> bool:
+    """Whether ruckig may give a move from velocity ``v0`` (zero acceleration, no minimum
+    velocity set: ``_calculate``'s input) a brake pre-phase: only when a joint starts faster than
+    its limit. ruckig's ``BrakeProfile::get_position_brake_trajectory`` (src/ruckig/brake.cpp)
+    brakes from ``a0 = 0`` only if ``v0 > vMax`` or ``v0 < vMin`` (= -vMax), and
+    ``BrakeProfile::finalize`` gives a duration of zero otherwise (tested against ruckig on
+    random moves at and near the limits)."""
+    return any(abs(x) > m for x, m in zip(v0, lim.vel_list))
 
 
 def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
@@ -407,7 +419,7 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
             stopped.append(i)
             at_rest = not any(vs[i])
             traj = _calculate(qs[i], vs[i], qs[i + 1], vs[i + 1], limits[i], dt, None, not at_rest)
-        batch.add(i, traj, at_rest)
+        batch.add(i, traj, at_rest, may_brake(vs[i], limits[i]))
     made = batch.segments()
     return [made[i] for i in range(len(q_path) - 1)], stopped
 

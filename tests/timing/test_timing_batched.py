@@ -381,6 +381,48 @@ def test_moves_from_rest_have_no_brake_pre_phase():
             assert all(pr.brake.duration == 0.0 for pr in tr.profiles[0])
 
 
+def test_a_brake_pre_phase_needs_a_start_beyond_the_velocity_limit():
+    """The assumption behind may_brake (the blended moves' brake check skipped): from zero
+    acceleration, ruckig brakes first only when a joint starts faster than its limit. Starts
+    inside, exactly at and one ulp inside the limits never brake; starts beyond them may, and
+    may_brake says so for every one that does (and sees some)."""
+    from ruckig import InputParameter, Result, Ruckig, Synchronization
+    from ruckig import Trajectory as RTrajectory
+    from planner.timing.ptp import may_brake
+    rng = np.random.default_rng(33)
+    braked = inside = 0
+    for name in ("lai6r", "ur5e", "abb_irb1200"):
+        robot = load(name)
+        q0, q1 = random_moves(robot, rng, 120)
+        for k, (a, b, f) in enumerate(zip(q0, q1, rng.uniform(5, 100, 120))):
+            lim = move_limits(robot, float(f))
+            kind = k % 4
+            v0 = rng.uniform(-1, 1, 6) * lim.vel
+            if kind == 1:                                   # some joints exactly at the limit
+                at = rng.random(6) < 0.5
+                v0[at] = np.sign(v0[at]) * lim.vel[at]
+            elif kind == 2:                                 # one ulp inside
+                v0 = np.nextafter(np.sign(v0) * lim.vel, 0.0)
+            elif kind == 3:                                 # one joint beyond
+                d = rng.integers(6)
+                v0[d] = np.sign(v0[d]) * lim.vel[d] * rng.uniform(1.0 + 1e-12, 1.5)
+            v1 = rng.uniform(-0.3, 0.3, 6) * lim.vel
+            otg, inp, tr = Ruckig(6, 0.004), InputParameter(6), RTrajectory(6)
+            inp.synchronization = Synchronization.Phase
+            inp.current_position, inp.target_position = a.tolist(), b.tolist()
+            inp.current_velocity, inp.target_velocity = v0.tolist(), v1.tolist()
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = lim.vel.tolist(), lim.acc.tolist(), lim.jerk.tolist()
+            if otg.calculate(inp, tr) not in (Result.Working, Result.Finished):
+                continue
+            brakes = any(pr.brake.duration > 0.0 for pr in tr.profiles[0])
+            assert may_brake(v0.tolist(), lim) == (kind == 3)
+            if brakes:
+                assert kind == 3
+                braked += 1
+            inside += kind != 3
+    assert braked > 20 and inside > 200
+
+
 def test_blended_moves_converted_together_equal_fresh_segments():
     """_blended's batched conversion: each move is the segment new ruckig objects give (passing
     moves with ruckig's discrete duration, moves at rest at both ends stretched), and a blend
