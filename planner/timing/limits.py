@@ -23,7 +23,6 @@ distance), stop: a program that blends where the trajectory stops would not run 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
@@ -35,11 +34,6 @@ class MoveLimits:
     vel: np.ndarray   # (6,) rad/s
     acc: np.ndarray   # (6,) rad/s^2
     jerk: np.ndarray  # (6,) rad/s^3
-
-    @cached_property
-    def vel_list(self) -> list:
-        """``vel`` as floats, for per-move checks on plain lists."""
-        return self.vel.tolist()
 
 
 def move_limits(robot, fj: float) -> MoveLimits:

@@ -193,14 +193,15 @@ class _Segments:
         return out
 
 
-def may_brake(v0: list, lim: MoveLimits) -> bool:
-    """Whether ruckig may give a move from velocity ``v0`` (zero acceleration, no minimum
-    velocity set: ``_calculate``'s input) a brake pre-phase: only when a joint starts faster than
-    its limit. ruckig's ``BrakeProfile::get_position_brake_trajectory`` (src/ruckig/brake.cpp)
-    brakes from ``a0 = 0`` only if ``v0 > vMax`` or ``v0 < vMin`` (= -vMax), and
-    ``BrakeProfile::finalize`` gives a duration of zero otherwise (tested against ruckig on
-    random moves at and near the limits)."""
-    return any(abs(x) > m for x, m in zip(v0, lim.vel_list))
+def may_brake(v0: np.ndarray, vel: np.ndarray) -> np.ndarray:
+    """Whether ruckig may give a move from velocity ``v0`` (..., 6) under velocity limits ``vel``
+    (zero acceleration, no minimum velocity set: ``_calculate``'s input) a brake pre-phase: only
+    when a joint starts faster than its limit. ruckig's
+    ``BrakeProfile::get_position_brake_trajectory`` (src/ruckig/brake.cpp) brakes from
+    ``a0 = 0`` only if ``v0 > vMax`` or ``v0 < vMin`` (= -vMax), and ``BrakeProfile::finalize``
+    gives a duration of zero otherwise (tested against ruckig on random moves at and near the
+    limits)."""
+    return (np.abs(v0) > vel).any(axis=-1)
 
 
 def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
@@ -404,6 +405,8 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     batch = _Segments(dt, len(q_path) - 1)
     qs = q_path.tolist()
     vs = v.tolist()
+    # (a blend rejected below only stops a move's end: the flags stay safe, reading brakes is)
+    brakes = may_brake(v[:-1], np.array([lim.vel for lim in limits])).tolist()
     for i in range(len(q_path) - 1):
         if i in lines:
             batch.done[i] = stop[i]
@@ -419,7 +422,7 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
             stopped.append(i)
             at_rest = not any(vs[i])
             traj = _calculate(qs[i], vs[i], qs[i + 1], vs[i + 1], limits[i], dt, None, not at_rest)
-        batch.add(i, traj, at_rest, may_brake(vs[i], limits[i]))
+        batch.add(i, traj, at_rest, brakes[i])
     made = batch.segments()
     return [made[i] for i in range(len(q_path) - 1)], stopped
 

@@ -415,7 +415,7 @@ def test_a_brake_pre_phase_needs_a_start_beyond_the_velocity_limit():
             if otg.calculate(inp, tr) not in (Result.Working, Result.Finished):
                 continue
             brakes = any(pr.brake.duration > 0.0 for pr in tr.profiles[0])
-            assert may_brake(v0.tolist(), lim) == (kind == 3)
+            assert may_brake(v0, lim.vel) == (kind == 3)
             if brakes:
                 assert kind == 3
                 braked += 1
