@@ -125,8 +125,10 @@ class _Segments:
     (:meth:`PhaseSegment.stretched`'s, per element: the same numbers as :func:`ruckig_segment`)."""
 
     #: moves whose profiles are converted from the flat list at once: the list's float objects
-    #: cost 32 bytes a number (73 MB for 10,000 moves at once), the array 8
-    FLUSH = 512
+    #: cost 32 bytes a number (73 MB for 10,000 moves at once), the array 8; and 16 moves' floats
+    #: are still in the cache when they are read (the stop segments of 200 moves, flushed every
+    #: 512 / 16 moves: 1.1-1.4x / 1.0x, same run)
+    FLUSH = 16
 
     def __init__(self, dt: float, n: int):
         self.dt = dt
