@@ -55,15 +55,19 @@ class _Engine:
     limits and the duration discretisation stay set from the last move and are set again only
     when a move's differ (``lim`` holds the last limits object itself, so ``is`` is safe)."""
 
-    __slots__ = ("otg", "inp", "traj", "lim", "discrete")
+    __slots__ = ("otg", "inp", "traj", "lim", "discrete", "rest")
 
     def __init__(self, dt: float):
         from ruckig import InputParameter, Ruckig, Synchronization
         from ruckig import Trajectory as RTrajectory
         self.otg, self.inp, self.traj = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
         self.inp.synchronization = Synchronization.Phase
+        self.inp.target_acceleration = _ZERO6          # (every move ends at zero acceleration)
         self.lim: MoveLimits | None = None
         self.discrete: bool | None = None
+        # which of current velocity, current acceleration, target velocity are set to zero now
+        # (a move from or to rest does not set them again: 0.25 us each)
+        self.rest = [False, False, False]
 
 
 def _engine(dt: float) -> _Engine:
@@ -89,11 +93,16 @@ def _calculate(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool):
     eng = _engine(dt)
     inp = eng.inp
     inp.current_position = _list(q0)
-    inp.current_velocity = _list(v0)
-    inp.current_acceleration = _ZERO6 if a0 is None else _list(a0)
     inp.target_position = _list(q1)
-    inp.target_velocity = _list(v1)
-    inp.target_acceleration = _ZERO6
+    rest = eng.rest
+    for k, (name, x) in enumerate((("current_velocity", v0), ("current_acceleration", a0), ("target_velocity", v1))):
+        if x is None or x is _ZERO6:
+            if not rest[k]:
+                setattr(inp, name, _ZERO6)
+                rest[k] = True
+        else:
+            setattr(inp, name, _list(x))
+            rest[k] = False
     if eng.lim is not lim:
         inp.max_velocity = lim.vel.tolist()
         inp.max_acceleration = lim.acc.tolist()
