@@ -13,7 +13,12 @@ class PhaseSegment:
     """A move as constant-jerk phases per joint (what ruckig produces). ``t`` (n, P) phase
     durations; ``p, v, a`` (n, P + 1) values at the phase boundaries; ``j`` (n, P) the jerk of
     each phase, for n = 6 joints (or n = 1: a path parameter, :mod:`.linear`). After a joint's
-    phases end (before ``duration``) it holds its final state."""
+    phases end (before ``duration``) it holds its final state.
+
+    A segment whose arrays are views of row ``r`` of a batch ``X`` (R, n, 38) in
+    :func:`profile_values`' layout may carry ``_row = (X, r)`` (:func:`with_row`; not a field,
+    so :func:`dataclasses.replace` and :meth:`stretched`, which make other arrays, drop it):
+    :class:`PhaseStack` then views consecutive rows of one batch instead of copying them."""
 
     duration: float
     t: np.ndarray
@@ -135,6 +140,18 @@ def profile_array(traj):
     return np.array(flat, dtype=float).reshape(-1, 38)
 
 
+def with_row(seg: PhaseSegment, X: np.ndarray, r: int) -> PhaseSegment:
+    """``seg``, marked as row ``r`` of the batch ``X`` its arrays are views of (the class
+    docstring)."""
+    object.__setattr__(seg, "_row", (X, r))
+    return seg
+
+
+def _is_row(seg: PhaseSegment, X: np.ndarray, r: int) -> bool:
+    row = getattr(seg, "_row", None)
+    return row is not None and row[0] is X and row[1] == r
+
+
 def segment_of_row(X: np.ndarray, duration: float) -> PhaseSegment:
     """The PhaseSegment of one (n, 38) profile array (:func:`profile_values`' layout), as views."""
     return PhaseSegment(duration=duration, t=X[:, :7], j=X[:, 7:14], p=X[:, 14:22], v=X[:, 22:30], a=X[:, 30:38])
@@ -189,7 +206,12 @@ class PhaseStack:
         self.n, self.P = n, P
         self.count = np.array([s.t.shape[1] for s in segments])        # each segment's own phase count
         self.duration = np.array([s.duration for s in segments], dtype=float)
-        if all(c == P for c in self.count):           # the common case: no padding
+        X, r0 = getattr(segments[0], "_row", (None, 0))
+        if X is not None and all(_is_row(s, X, r0 + k) for k, s in enumerate(segments)):
+            # consecutive rows of one batch (a ptp plan's moves): views, no copy
+            B = X[r0:r0 + S]
+            self.t, self.j, self.p, self.v, self.a = B[..., :7], B[..., 7:14], B[..., 14:22], B[..., 22:30], B[..., 30:38]
+        elif all(c == P for c in self.count):           # no padding
             # (one concatenate of the (n, P) arrays, reshaped: np.stack's per-array reshaping cost more)
             self.t, self.j, self.p, self.v, self.a = (
                 np.concatenate([getattr(s, name) for s in segments]).reshape(S, n, -1) for name in "tjpva")

@@ -381,6 +381,36 @@ def test_moves_from_rest_have_no_brake_pre_phase():
             assert all(pr.brake.duration == 0.0 for pr in tr.profiles[0])
 
 
+def test_phase_stack_views_consecutive_rows_of_a_batch_and_copies_otherwise():
+    """The ptp batch's segments are rows of one array: a stack of consecutive ones views them,
+    any other list (every second one, a replaced segment) is copied; the numbers are the same
+    as a stack of fresh copies either way."""
+    import dataclasses
+    from planner.timing.ptp import _stop_segments
+    robot = load("staubli_tx40")
+    rng = np.random.default_rng(8)
+    q0, q1 = random_moves(robot, rng, 40)
+    segs = _stop_segments(q0, q1, [move_limits(robot, f) for f in rng.uniform(10, 100, 40)], 0.004)
+
+    def copies(ss):
+        return [PhaseSegment(duration=s.duration, t=s.t.copy(), p=s.p.copy(), v=s.v.copy(), a=s.a.copy(),
+                             j=s.j.copy()) for s in ss]
+
+    bumped = dataclasses.replace(segs[5], p=segs[5].p + 1e-3)
+    for ss, viewed in ((segs, True), (segs[3:20], True), (segs[::2], False),
+                       (segs[:5] + [bumped] + segs[6:], False)):
+        got, ref = PhaseStack(ss), PhaseStack(copies(ss))
+        assert np.shares_memory(got.p, ss[0].p) == viewed
+        for name in ("t", "j", "p", "v", "a", "starts", "end", "duration"):
+            assert np.array_equal(getattr(got, name), getattr(ref, name))
+        for g, r in zip(got.extrema(), ref.extrema()):
+            assert np.array_equal(g, r)
+        seg = np.repeat(np.arange(len(ss)), 20)
+        tau = np.concatenate([np.sort(rng.uniform(0, s.duration, 20)) for s in ss])
+        for g, r in zip(got.evaluate_sorted(seg, tau), ref.evaluate_sorted(seg, tau)):
+            assert np.array_equal(g, r)
+
+
 def test_a_brake_pre_phase_needs_a_start_beyond_the_velocity_limit():
     """The assumption behind may_brake (the blended moves' brake check skipped): from zero
     acceleration, ruckig brakes first only when a joint starts faster than its limit. Starts
