@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -191,6 +192,24 @@ def phase_segment(traj) -> PhaseSegment:
     return PhaseSegment(duration=float(traj.duration), t=T, p=Pp, v=V, a=A, j=J)
 
 
+_EVAL_WORK = threading.local()
+
+
+def _eval_work(m: int, n: int):
+    """:meth:`PhaseStack.evaluate_sorted`'s temporaries for ``m`` samples of ``n`` joints, (m, n)
+    each: the flat index (int64), then five float buffers; carved from one buffer kept per thread
+    between calls (1.2 MB at SAMPLE_CHUNK samples). Fresh temporaries for every chunk cost a
+    plan 100-1,100 page faults per 16k samples, depending on the allocator's state (glibc gives
+    a heap top beyond its trim threshold back to the system): up to 2.6 ms of a 10 ms plan of
+    200 moves (measured with ``getrusage``)."""
+    size = m * n
+    flat = getattr(_EVAL_WORK, "flat", None)
+    if flat is None or flat.size < 6 * size:
+        flat = _EVAL_WORK.flat = np.empty(6 * max(size, SAMPLE_CHUNK * 6))
+    at = flat[:size].view(np.int64).reshape(m, n)
+    return (at, *(flat[i * size:(i + 1) * size].reshape(m, n) for i in range(1, 6)))
+
+
 class PhaseStack:
     """Many PhaseSegments of the same joint count as padded arrays, for evaluating and bounding
     them together (one numpy call per operation for all, instead of one per segment). Each
@@ -282,28 +301,32 @@ class PhaseStack:
         # seg (n (P + 1)) + d (P + 1) + k - P (seg - s0)
         k += (seg * (n * (P + 1) - P) + P * s0)[None, :]
         k += (np.arange(n) * (P + 1))[:, None]
-        at = np.ascontiguousarray(k.T)
-        s = np.repeat(tau, n).reshape(m, n)
-        s -= starts.take(at)
-        np.minimum(s, t1.take(at), out=s)
-        j, a, v, p = j1.take(at), a1.take(at), v1.take(at), p1.take(at)
+        at, s, x, a, v, p = _eval_work(m, n)
+        np.copyto(at, k.T)
+        # (take's out= with mode="wrap": "raise" buffers; every index is in range)
+        np.subtract(tau[:, None], starts.take(at, out=x, mode="wrap"), out=s)
+        np.minimum(s, t1.take(at, out=x, mode="wrap"), out=s)
         q, qd, qdd, jk = out
+        j1.take(at, out=jk, mode="wrap")
+        a1.take(at, out=a, mode="wrap")
+        v1.take(at, out=v, mode="wrap")
+        p1.take(at, out=p, mode="wrap")
         # q = p + s * (v + s * (a / 2 + s * j / 6)), qd = v + s * (a + s * j / 2), qdd = a + s * j,
-        # as evaluate() writes them (the same operations in the same order, into ``out``)
-        np.multiply(s, j, out=jk)
-        np.add(a, jk, out=qdd)
-        np.divide(jk, 2.0, out=qd)
+        # as evaluate() writes them (the same operations in the same order, into ``out``; the
+        # additions' operands swapped, which IEEE addition leaves exact)
+        np.multiply(s, jk, out=qdd)
+        np.divide(qdd, 2.0, out=qd)
+        np.divide(qdd, 6.0, out=q)
+        qdd += a
         qd += a
         qd *= s
         qd += v
-        np.divide(jk, 6.0, out=q)
         a /= 2.0
         q += a
         q *= s
         q += v
         q *= s
         q += p
-        jk[...] = j
         # past a joint's own end (its last real phase's end: the padding's ends equal it) it holds
         # its final state; no sample of the chunk is there unless one reaches its segment's
         # earliest joint end
