@@ -55,19 +55,23 @@ class _Engine:
     limits and the duration discretisation stay set from the last move and are set again only
     when a move's differ (``lim`` holds the last limits object itself, so ``is`` is safe)."""
 
-    __slots__ = ("otg", "inp", "traj", "lim", "discrete", "rest")
+    __slots__ = ("otg", "inp", "traj", "lim", "discrete", "rest", "modes", "ok", "error")
 
     def __init__(self, dt: float):
-        from ruckig import InputParameter, Ruckig, Synchronization
+        from ruckig import DurationDiscretization, InputParameter, Result, Ruckig, RuckigError, Synchronization
         from ruckig import Trajectory as RTrajectory
         self.otg, self.inp, self.traj = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
         self.inp.synchronization = Synchronization.Phase
         self.inp.target_acceleration = _ZERO6          # (every move ends at zero acceleration)
         self.lim: MoveLimits | None = None
         self.discrete: bool | None = None
-        # which of current velocity, current acceleration, target velocity are set to zero now
-        # (a move from or to rest does not set them again: 0.25 us each)
+        # whether the current velocity, current acceleration, target velocity are set to zero
+        # now (a move from or to rest does not set them again: 0.25 us each)
         self.rest = [False, False, False]
+        # (ruckig's names, looked up once: an import statement per move cost 0.5 us)
+        self.modes = {False: DurationDiscretization.Continuous, True: DurationDiscretization.Discrete}
+        self.ok = (Result.Working, Result.Finished)
+        self.error = RuckigError
 
 
 def _engine(dt: float) -> _Engine:
@@ -88,34 +92,41 @@ def _list(x) -> list:
 
 def _calculate(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool):
     """ruckig's calculation of one move on the reused objects; returns its Trajectory (valid until
-    the next call). The states may be lists of floats (taken as they are) or arrays."""
-    from ruckig import DurationDiscretization, Result, RuckigError
+    the next call). The states may be lists of floats (taken as they are) or arrays; ``v0``,
+    ``v1`` may be ``_ZERO6`` (at rest) and ``a0`` None (zero)."""
     eng = _engine(dt)
     inp = eng.inp
-    inp.current_position = _list(q0)
-    inp.target_position = _list(q1)
+    inp.current_position = q0 if type(q0) is list else _list(q0)
+    inp.target_position = q1 if type(q1) is list else _list(q1)
     rest = eng.rest
-    for k, (name, x) in enumerate((("current_velocity", v0), ("current_acceleration", a0), ("target_velocity", v1))):
-        if x is None or x is _ZERO6:
-            if not rest[k]:
-                setattr(inp, name, _ZERO6)
-                rest[k] = True
-        else:
-            setattr(inp, name, _list(x))
-            rest[k] = False
+    if v0 is _ZERO6:
+        if not rest[0]:
+            inp.current_velocity, rest[0] = _ZERO6, True
+    else:
+        inp.current_velocity, rest[0] = _list(v0), False
+    if a0 is None:
+        if not rest[1]:
+            inp.current_acceleration, rest[1] = _ZERO6, True
+    else:
+        inp.current_acceleration, rest[1] = _list(a0), False
+    if v1 is _ZERO6:
+        if not rest[2]:
+            inp.target_velocity, rest[2] = _ZERO6, True
+    else:
+        inp.target_velocity, rest[2] = _list(v1), False
     if eng.lim is not lim:
         inp.max_velocity = lim.vel.tolist()
         inp.max_acceleration = lim.acc.tolist()
         inp.max_jerk = lim.jerk.tolist()
         eng.lim = lim
     if eng.discrete is not discrete:
-        inp.duration_discretization = DurationDiscretization.Discrete if discrete else DurationDiscretization.Continuous
+        inp.duration_discretization = eng.modes[discrete]
         eng.discrete = discrete
     try:
         res = eng.otg.calculate(inp, eng.traj)
-    except RuckigError as exc:   # ruckig raises for invalid input instead of returning an error
+    except eng.error as exc:   # ruckig raises for invalid input instead of returning an error
         raise TimingError(f"ruckig rejected the move: {exc}") from None
-    if res != Result.Working and res != Result.Finished:
+    if res not in eng.ok:
         raise TimingError(f"ruckig could not compute the move: {res}")
     return eng.traj
 
