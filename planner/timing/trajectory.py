@@ -119,12 +119,13 @@ def profile_values(traj, into: list, brakes: bool = True) -> bool:
     if brakes and any(pr.brake.duration > 0 for pr in profiles):
         return False
     mark = len(into)
-    for pr in profiles:
-        into.extend(pr.t)
-        into.extend(pr.j)
-        into.extend(pr.p)
-        into.extend(pr.v)
-        into.extend(pr.a)
+    ext = into.extend
+    for pr in profiles:        # (30 conversions of ruckig's arrays to lists: 0.38 us each, the floor)
+        ext(pr.t)
+        ext(pr.j)
+        ext(pr.p)
+        ext(pr.v)
+        ext(pr.a)
     if len(into) - mark != 38 * len(profiles):
         del into[mark:]
         return False
