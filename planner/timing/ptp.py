@@ -230,8 +230,9 @@ def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits
     """``ruckig_segment(q_from[n], 0, q_to[n], 0, limits[n], dt)`` for every n, the same numbers,
     converted together (:class:`_Segments`)."""
     batch = _Segments(dt, len(q_from))
-    for n, (a, b) in enumerate(zip(np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist())):
-        batch.add(n, _calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False), True)
+    q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
+    for n in range(len(q_from)):       # (row by row: no 2 lists a move alive at once, see _blended)
+        batch.add(n, _calculate(q_from[n].tolist(), _ZERO6, q_to[n].tolist(), _ZERO6, limits[n], dt, None, False), True)
     made = batch.segments()
     return [made[n] for n in range(len(q_from))]
 
@@ -293,8 +294,9 @@ def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimit
 def _ruckig_stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
     """:func:`stop_durations` by ruckig, move by move, with each move's limits given."""
     out = np.empty(len(q_from))
-    for n, (a, b) in enumerate(zip(np.asarray(q_from, dtype=float).tolist(), np.asarray(q_to, dtype=float).tolist())):
-        d = float(_calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False).duration)
+    q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
+    for n in range(len(q_from)):
+        d = float(_calculate(q_from[n].tolist(), _ZERO6, q_to[n].tolist(), _ZERO6, limits[n], dt, None, False).duration)
         k = _whole_periods(d, dt)
         out[n] = float(k * dt) if k > 0 else d
     return out
@@ -424,26 +426,37 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     :func:`ruckig_segment`'s, the profiles converted together (:class:`_Segments`)."""
     v = np.array(v)
     stopped = []
-    batch = _Segments(dt, len(q_path) - 1)
-    qs = q_path.tolist()
-    vs = v.tolist()
+    W = len(q_path) - 1
+    batch = _Segments(dt, W)
     # (a blend rejected below only stops a move's end: the flags stay safe, reading brakes is)
     brakes = may_brake(v[:-1], np.array([lim.vel for lim in limits])).tolist()
-    for i in range(len(q_path) - 1):
+    # each state as a list when its move comes (two lists a waypoint alive at once would be 20,000
+    # tracked objects at 10,000 waypoints: a full collection of the cyclic GC, 0.1-0.17 s); a
+    # state at rest as _ZERO6 itself (:func:`_calculate` then sets no zero again)
+    moving = v.any(axis=1).tolist()
+
+    def vel(k):
+        return v[k].tolist() if moving[k] else _ZERO6
+
+    q_next, v_next = q_path[0].tolist(), vel(0)
+    for i in range(W):
+        q_prev, v_prev = q_next, v_next
+        q_next, v_next = q_path[i + 1].tolist(), vel(i + 1)
         if i in lines:
             batch.done[i] = stop[i]
             continue
-        at_rest = not (any(vs[i]) or any(vs[i + 1]))
+        at_rest = v_prev is _ZERO6 and v_next is _ZERO6
         try:
-            traj = _calculate(qs[i], vs[i], qs[i + 1], vs[i + 1], limits[i], dt, None, not at_rest)
+            traj = _calculate(q_prev, v_prev, q_next, v_next, limits[i], dt, None, not at_rest)
         except TimingError as exc:
             # keep the plan safe: stop at this waypoint instead (and say so)
             notes.append(f"waypoints[{i}]: blend into it not possible ({exc}); it stops there")
             v[i + 1] = 0.0
-            vs[i + 1] = _ZERO6
+            moving[i + 1] = False
+            v_next = _ZERO6
             stopped.append(i)
-            at_rest = not any(vs[i])
-            traj = _calculate(qs[i], vs[i], qs[i + 1], vs[i + 1], limits[i], dt, None, not at_rest)
+            at_rest = v_prev is _ZERO6
+            traj = _calculate(q_prev, v_prev, q_next, v_next, limits[i], dt, None, not at_rest)
         batch.add(i, traj, at_rest, brakes[i])
     made = batch.segments()
     return [made[i] for i in range(len(q_path) - 1)], stopped

@@ -17,7 +17,7 @@ class PhaseSegment:
     phases end (before ``duration``) it holds its final state.
 
     A segment whose arrays are views of row ``r`` of a batch ``X`` (R, n, 38) in
-    :func:`profile_values`' layout may carry ``_row = (X, r)`` (:func:`with_row`; not a field,
+    :func:`profile_values`' layout may carry ``_batch = X, _row = r`` (:func:`with_row`; not fields,
     so :func:`dataclasses.replace` and :meth:`stretched`, which make other arrays, drop it):
     :class:`PhaseStack` then views consecutive rows of one batch instead of copying them."""
 
@@ -145,13 +145,13 @@ def profile_array(traj):
 def with_row(seg: PhaseSegment, X: np.ndarray, r: int) -> PhaseSegment:
     """``seg``, marked as row ``r`` of the batch ``X`` its arrays are views of (the class
     docstring)."""
-    object.__setattr__(seg, "_row", (X, r))
+    object.__setattr__(seg, "_batch", X)     # (two attributes: a tuple holding an array would be one
+    object.__setattr__(seg, "_row", r)       # more object for the cyclic GC to track per move)
     return seg
 
 
 def _is_row(seg: PhaseSegment, X: np.ndarray, r: int) -> bool:
-    row = getattr(seg, "_row", None)
-    return row is not None and row[0] is X and row[1] == r
+    return getattr(seg, "_batch", None) is X and getattr(seg, "_row", -1) == r
 
 
 def segment_of_row(X: np.ndarray, duration: float) -> PhaseSegment:
@@ -226,7 +226,7 @@ class PhaseStack:
         self.n, self.P = n, P
         self.count = np.array([s.t.shape[1] for s in segments])        # each segment's own phase count
         self.duration = np.array([s.duration for s in segments], dtype=float)
-        X, r0 = getattr(segments[0], "_row", (None, 0))
+        X, r0 = getattr(segments[0], "_batch", None), getattr(segments[0], "_row", 0)
         if X is not None and all(_is_row(s, X, r0 + k) for k, s in enumerate(segments)):
             # consecutive rows of one batch (a ptp plan's moves): views, no copy
             B = X[r0:r0 + S]
