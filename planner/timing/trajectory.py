@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
+from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -150,8 +151,15 @@ def with_row(seg: PhaseSegment, X: np.ndarray, r: int) -> PhaseSegment:
     return seg
 
 
-def _is_row(seg: PhaseSegment, X: np.ndarray, r: int) -> bool:
-    return getattr(seg, "_batch", None) is X and getattr(seg, "_row", -1) == r
+def _rows_of_one_batch(segments, X: np.ndarray) -> bool:
+    """Whether ``segments`` are consecutive rows of the batch ``X`` (:func:`with_row`), checked in
+    C-level loops (a Python loop over the segments cost 2 us each)."""
+    S = len(segments)
+    batches = set(map(id, map(getattr, segments, repeat("_batch", S), repeat(None, S))))
+    if batches != {id(X)}:
+        return False
+    rows = list(map(getattr, segments, repeat("_row", S), repeat(-1, S)))
+    return rows == list(range(rows[0], rows[0] + S))
 
 
 def segment_of_row(X: np.ndarray, duration: float) -> PhaseSegment:
@@ -220,31 +228,35 @@ class PhaseStack:
     segment alone."""
 
     def __init__(self, segments):
-        n = segments[0].t.shape[0]
-        P = max(s.t.shape[1] for s in segments)
         S = len(segments)
-        self.n, self.P = n, P
-        self.count = np.array([s.t.shape[1] for s in segments])        # each segment's own phase count
         self.duration = np.array([s.duration for s in segments], dtype=float)
-        X, r0 = getattr(segments[0], "_batch", None), getattr(segments[0], "_row", 0)
-        if X is not None and all(_is_row(s, X, r0 + k) for k, s in enumerate(segments)):
+        X = getattr(segments[0], "_batch", None)
+        if X is not None and _rows_of_one_batch(segments, X):
             # consecutive rows of one batch (a ptp plan's moves): views, no copy
+            r0 = getattr(segments[0], "_row")
             B = X[r0:r0 + S]
+            n, P = B.shape[1], 7
+            self.count = np.full(S, P)
             self.t, self.j, self.p, self.v, self.a = B[..., :7], B[..., 7:14], B[..., 14:22], B[..., 22:30], B[..., 30:38]
-        elif all(c == P for c in self.count):           # no padding
-            # (one concatenate of the (n, P) arrays, reshaped: np.stack's per-array reshaping cost more)
-            self.t, self.j, self.p, self.v, self.a = (
-                np.concatenate([getattr(s, name) for s in segments]).reshape(S, n, -1) for name in "tjpva")
         else:
-            self.t, self.j = np.zeros((S, n, P)), np.zeros((S, n, P))
-            self.p, self.v, self.a = (np.empty((S, n, P + 1)) for _ in range(3))
-            for k, s in enumerate(segments):
-                c = s.t.shape[1]
-                self.t[k, :, :c], self.j[k, :, :c] = s.t, s.j
-                for name in ("p", "v", "a"):
-                    dst, src = getattr(self, name), getattr(s, name)
-                    dst[k, :, :c + 1] = src
-                    dst[k, :, c + 1:] = src[:, -1:]
+            n = segments[0].t.shape[0]
+            self.count = np.array([s.t.shape[1] for s in segments])        # each segment's own phase count
+            P = int(self.count.max())
+            if (self.count == P).all():           # no padding
+                # (one concatenate of the (n, P) arrays, reshaped: np.stack's per-array reshaping cost more)
+                self.t, self.j, self.p, self.v, self.a = (
+                    np.concatenate([getattr(s, name) for s in segments]).reshape(S, n, -1) for name in "tjpva")
+            else:
+                self.t, self.j = np.zeros((S, n, P)), np.zeros((S, n, P))
+                self.p, self.v, self.a = (np.empty((S, n, P + 1)) for _ in range(3))
+                for k, s in enumerate(segments):
+                    c = s.t.shape[1]
+                    self.t[k, :, :c], self.j[k, :, :c] = s.t, s.j
+                    for name in ("p", "v", "a"):
+                        dst, src = getattr(self, name), getattr(s, name)
+                        dst[k, :, :c + 1] = src
+                        dst[k, :, c + 1:] = src[:, -1:]
+        self.n, self.P = n, P
         self.starts = np.zeros((S, n, P + 1))
         np.cumsum(self.t, axis=2, out=self.starts[:, :, 1:])
         # a segment's own end: the start after its last real phase (the padding adds 0.0 to it)
