@@ -158,13 +158,13 @@ class _Segments:
         self.rows: list = []            # (key, k, duration, stretched) per move read into ``flat``
         self.done: dict = {}            # key -> PhaseSegment of the moves read the general way
 
-    def add(self, key, traj, at_rest: bool, may_brake: bool | None = None) -> None:
+    def add(self, key, traj, at_rest: bool, brakes: bool | None = None) -> None:
         """``traj``: the move's ruckig Trajectory; ``at_rest``: it starts and ends at rest (it is
-        stretched to whole periods); ``may_brake``: a joint may brake first (default: unless at
+        stretched to whole periods); ``brakes``: a joint may brake first (default: unless at
         rest; :func:`may_brake`)."""
         d = float(traj.duration)
         m = _whole_periods(d, self.dt) if at_rest else 0
-        if not profile_values(traj, self.flat, brakes=not at_rest if may_brake is None else may_brake):
+        if not profile_values(traj, self.flat, brakes=not at_rest if brakes is None else brakes):
             seg = phase_segment(traj)
             self.done[key] = seg.stretched(m * self.dt) if m > 0 else seg
             return
@@ -452,7 +452,6 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
             # keep the plan safe: stop at this waypoint instead (and say so)
             notes.append(f"waypoints[{i}]: blend into it not possible ({exc}); it stops there")
             v[i + 1] = 0.0
-            moving[i + 1] = False
             v_next = _ZERO6
             stopped.append(i)
             at_rest = v_prev is _ZERO6

@@ -490,11 +490,10 @@ STACK_CHUNK = 1 << 10
 
 def _sample_arrays(m: int):
     """q, qd, qdd and jerk, (m, 6) each, as views of one allocation. Four separate ones cost a
-    repeated plan 2 ms of page faults per 16k samples here (of a 7.5 ms sampling): glibc hands
-    out allocations of this size from the top of its heap and gives them back to the system when
-    they are freed (its trim threshold follows the largest block freed), so every plan touched
-    fresh pages; one block of the four's size stays below the threshold it sets and is reused
-    (measured with ``getrusage``: 858 minor faults a call, then 0)."""
+    repeated plan 2 ms of page faults per 16k samples here (of a 7.5 ms sampling; ``getrusage``:
+    858 minor faults a call with four, 0 with one): glibc gave the four blocks back to the
+    system when they were freed and every plan touched fresh pages, one block of their size it
+    keeps for the next (its mmap and trim thresholds follow the largest block freed)."""
     return tuple(np.empty((4, m, 6)))
 
 
