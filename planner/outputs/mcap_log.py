@@ -428,7 +428,7 @@ def urdf_collision_of(robot, job: dict | str | None = None) -> list:
 
 def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = None,
                summary: dict | None = None, start_time_ns: int = 0, tcp_lines=None, collision: list | None = None,
-               cell=None) -> None:
+               cell=None, library_writer: bool = False) -> None:
     """Write ``traj`` (a :class:`planner.timing.Trajectory` of ``robot``) as an MCAP file at
     ``path``, atomically (a temporary file beside it, renamed on success, removed on error).
     Everything the log holds comes from the arguments; nothing is looked up.
@@ -457,8 +457,13 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
         The cell's shapes to draw on ``/cell`` (:func:`cell_shapes` of a
         :class:`planner.cell.Cell`: the obstacles in the base frame, the tool in ``link6``);
         no ``/cell`` topic when None.
+    library_writer : bool
+        Write through mcap-python's own ``Writer``, one message at a time
+        (:class:`planner.outputs.mcap_batch.LibraryWriter`), rather than a block of samples at a
+        time (:class:`planner.outputs.mcap_batch.BatchWriter`, the default): the same bytes, the
+        reference the tests hold the default to.
     """
-    from mcap.writer import CompressionType, Writer
+    from .mcap_batch import BatchWriter, LibraryWriter
 
     start = _start_ns(start_time_ns)
     t = np.asarray(traj.t, dtype=float)
@@ -484,7 +489,6 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
     rows = {"/joint_states": (_joint_state_layout(robot.joint_names), np.column_stack([stamp, q, qd])),
             "/tf": (_tf_layout(), np.column_stack([stamp, tf_rows])),
             "/tcp": (_tcp_layout(), np.column_stack([stamp, tcp_rows]))}
-    log = ns.tolist()
 
     from kinematics.pinocchio_model import urdf
     urdf_text = urdf(robot, collision=collision if collision is not None else urdf_collision_of(robot, job))
@@ -499,7 +503,7 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
                                          "orientation": {"x": p[3], "y": p[4], "z": p[5], "w": p[6]}} for p in poses]}
 
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
-        w = Writer(f, compression=CompressionType.ZSTD)
+        w = (LibraryWriter if library_writer else BatchWriter)(f)
         w.start(profile="", library="sixr-planner (mcap-python)")
         ch = {}
         for topic, name in CHANNELS.items():
@@ -510,17 +514,11 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
             if topic in once:
                 w.add_message(ch[topic], log_time=start, data=json.dumps(once[topic]).encode(),
                               publish_time=start, sequence=0)
-        add = w.add_message
+        sampled = [ch[topic] for topic in rows]
         for b0 in range(0, M, _BLOCK):             # render a block of samples at a time (cache-sized)
-            b1 = min(M, b0 + _BLOCK)
-            streams = []
-            for topic, (layout, values) in rows.items():
-                m = layout.render(values[b0:b1])
-                streams.append((ch[topic], m.tobytes(), m.shape[1]))
-            for i in range(b0, b1):
-                ti, j = log[i], i - b0
-                for c, data, L in streams:
-                    add(c, ti, data[j * L:(j + 1) * L], ti, i)
+            b1 = min(M, b0 + _BLOCK)               # (the block is part of the text: its numbers' width)
+            w.add_messages(sampled, ns[b0:b1], [layout.render(values[b0:b1]) for layout, values in rows.values()],
+                           sequences=np.arange(b0, b1))
         if job is not None:
             w.add_metadata("job", {"json": job if isinstance(job, str) else _dumps(job)})
         plan = dict(summary or {})

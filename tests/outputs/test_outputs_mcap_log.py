@@ -357,15 +357,15 @@ def test_failed_write_leaves_nothing_and_keeps_the_old_file(paper, tmp_path, mon
     assert list(tmp_path.iterdir()) == []
 
     path.write_bytes(b"old")
-    import mcap.writer
-    real, calls = mcap.writer.Writer.add_message, []
+    from planner.outputs.mcap_batch import BatchWriter
+    real, calls = BatchWriter.add_messages, []
 
-    def failing(self, *a, **k):                        # an error in the middle of the messages
+    def failing(self, *a, **k):                        # an error in the middle of the messages (the second block)
         calls.append(1)
-        if len(calls) > 1000:
+        if len(calls) > 1:
             raise RuntimeError("disk full")
         return real(self, *a, **k)
-    monkeypatch.setattr(mcap.writer.Writer, "add_message", failing)
+    monkeypatch.setattr(BatchWriter, "add_messages", failing)
     with pytest.raises(RuntimeError, match="disk full"):
         write_mcap(path, rep.robot, tr, job=rep.job.model_dump(mode="json"))
     assert [p.name for p in tmp_path.iterdir()] == ["trajectory.mcap"] and path.read_bytes() == b"old"
