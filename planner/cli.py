@@ -180,7 +180,8 @@ def cmd_compare(args) -> int:
         except OSError as exc:
             raise OutputError("--csv", args.csv, exc.strerror or str(exc)) from None
     if args.plot:
-        from .outputs.plots import plot_profiles
+        from .outputs.plots import plot_profiles, use_lean_matplotlib
+        use_lean_matplotlib()           # this process draws and exits (planner.outputs.plots)
         try:
             plot_profiles(reports, args.plot)
         except OSError as exc:
@@ -268,6 +269,8 @@ def _plan_with(args, plotter, t0: float) -> int:
     p = plan(job, profile=args.profile, mode=args.mode, dialect=args.dialect, dt=args.dt_ms / 1000.0,
              blend=args.blend, return_home_fj=args.return_home_fj, program_timing=args.timing)
     stage(1, ": " + ", ".join(f"{k} {v:.2f} s" for k, v in p.stage_seconds.items()))
+    from .outputs.plots import use_lean_matplotlib
+    use_lean_matplotlib()               # when the PNG is drawn here: this process draws and exits
     try:
         files = write_outputs(p, out, plotter=plotter)
     except OSError as exc:      # what the check could not foresee (a full disk, a name too long)

@@ -122,6 +122,7 @@ def main() -> int:
     import pickle
 
     from . import plots
+    plots.use_lean_matplotlib()         # a process of its own, that draws and exits
     plots.warm()
     panels = plots.joints_panels()      # the figure needs no data: built while the plan is made
     line = sys.stdin.readline().strip()
