@@ -204,13 +204,17 @@ class BatchWriter:
         seq = np.zeros(n, dtype=np.int64) if sequences is None else np.asarray(sequences, dtype=np.int64)
         if log.min() < 0 or pub.min() < 0 or seq.min() < 0 or seq.max() >= 2**32:
             raise ValueError("add_messages: times must be >= 0 ns and sequences in [0, 2**32)")
+        if len(datas) != K or len(set(channel_ids)) != K:
+            raise ValueError(f"add_messages: expected one data matrix per channel and distinct channels, got "
+                             f"{len(datas)} matrices for channels {list(channel_ids)}")
+        for k, d in enumerate(datas):
+            if d.ndim != 2 or d.shape[0] != n or d.dtype != np.uint8:
+                raise ValueError(f"add_messages: datas[{k}] must be an ({n}, L) uint8 matrix, got {d.dtype} {d.shape}")
         sizes = [MESSAGE_HEAD + d.shape[1] for d in datas]
         G = sum(sizes)
         rows = np.empty((n, G), dtype=np.uint8)
         ends = np.cumsum(sizes)                          # each message's end within its row
         for k, (cid, d) in enumerate(zip(channel_ids, datas)):
-            if d.shape[0] != n or d.dtype != np.uint8:
-                raise ValueError(f"add_messages: datas[{k}] must be an ({n}, L) uint8 matrix, got {d.dtype} {d.shape}")
             o = int(ends[k]) - sizes[k]
             rows[:, o] = MESSAGE
             rows[:, o + 1:o + 9] = np.frombuffer(_U64.pack(sizes[k] - 9), dtype=np.uint8)

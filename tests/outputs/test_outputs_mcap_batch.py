@@ -136,5 +136,11 @@ def test_bad_blocks_are_refused():
         w.add_messages([1], [0, 1], [np.zeros((2, 3), np.int64)])
     with pytest.raises(ValueError, match="times must be >= 0"):
         w.add_messages([1], [-1, 1], [np.zeros((2, 3), np.uint8)])
+    with pytest.raises(ValueError, match="distinct channels"):
+        w.add_messages([1, 1], [0, 1], [np.zeros((2, 3), np.uint8)] * 2)
+    with pytest.raises(ValueError, match="one data matrix per channel"):
+        w.add_messages([1, 2], [0, 1], [np.zeros((2, 3), np.uint8)])
+    with pytest.raises(ValueError, match=r"datas\[0\]"):
+        w.add_messages([1], [0, 1], [np.zeros(2, np.uint8)])
     with pytest.raises(ValueError, match="sequences"):
         w.add_messages([1], [0, 1], [np.zeros((2, 3), np.uint8)], sequences=[0, 2**32])
