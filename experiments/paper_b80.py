@@ -49,7 +49,7 @@ def main(argv=None) -> int:
         for p in (a, b):
             sol = kinematics.ik(p.selection.robot, T[i])
             counts.append(int(sol.valid.sum()))
-            cands.append(len(p.selection.candidates.rungs[i]))
+            cands.append(int(p.selection.selection.candidate_counts[i]))
         la, lb = a.selection.selection.labels[i].short, b.selection.selection.labels[i].short
         qa, qb = np.degrees(a.selection.selection.q[i]), np.degrees(b.selection.selection.q[i])
         print(f"{i:>3} {(wp.name or '')[:12]:<12} {counts[0]:>3}/{counts[1]:<4} {cands[0]:>4}/{cands[1]:<4} "

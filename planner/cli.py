@@ -195,7 +195,7 @@ def cmd_compare(args) -> int:
         for rep in reports:
             sel = rep.selection
             near = [i for i in range(len(rep.job.waypoints)) if sel.status == "ok"
-                    and rep.candidates.rungs[i].sin_theta5[sel.index[i]] < np.sin(np.radians(NEAR_SINGULAR_DEG))]
+                    and sel.sin_theta5[i] < np.sin(np.radians(NEAR_SINGULAR_DEG))]
             notes = []
             if near:
                 notes.append(f"near the wrist singularity at waypoints {near}")

@@ -36,7 +36,10 @@ class SelectionReport:
     profile: Profile
     T_base_tcp: np.ndarray        # (W, 4, 4) the waypoints' targets in the base frame, m
     q_start: np.ndarray           # (6,) the start configuration, rad
-    candidates: Candidates
+    #: every waypoint's candidates; None in a :class:`Plan`'s report (:func:`planner.pipeline.plan`
+    #: drops them once the path is chosen: the selection keeps what the outputs read of them,
+    #: ``branch``, ``sin_theta5`` and ``candidate_counts``)
+    candidates: Candidates | None
     selection: Selection
     segments: dict                # waypoint index -> planner.selection.movl.Segment
     cell: Any = None              # planner.cell.Cell of a job with a cell, else None

@@ -190,7 +190,7 @@ def linear_paths(rep: SelectionReport, feeds_mm_s: dict) -> dict:
     out = {}
     for i, seg in rep.segments.items():
         q_prev = rep.q_start if i == 0 else sel.q[i - 1]
-        followed = seg.path_from(q_prev, int(rep.candidates.rungs[i].branch[sel.index[i]]))
+        followed = seg.path_from(q_prev, int(sel.branch[i]))
         if followed is None:           # the selection only takes moves whose path exists
             raise RuntimeError(f"waypoints[{i}]: no followed path starts at the selected configuration")
         k, Q = followed
@@ -311,6 +311,10 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
     stages["select"] = time.perf_counter() - t0
     if rep.selection.status != "ok":
         raise JobError([("waypoints", "; ".join(r for _, r in rep.selection.failed))])
+    # the path is chosen: what the later stages and the outputs read of the candidates is in the
+    # selection (branch, sin_theta5, candidate_counts); the candidates themselves go before the
+    # time law allocates its samples (issue 17: 48 MB of 130 at 10,000 waypoints)
+    rep.candidates = None
     rh = job.return_home
     fj_home = return_home_fj if return_home_fj is not None else (rh.fj if rh is not None else None)
     pl_home = rh.pl if rh is not None else 10

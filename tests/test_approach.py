@@ -223,7 +223,7 @@ def test_the_group_keeps_one_configuration(paper_plan):
         ks = group_indices(rep.origin, i)
         assert len(ks) == (3 if i == 2 else 2)
         assert len({sel.labels[k].short for k in ks}) == 1, [sel.labels[k].short for k in ks]
-        assert len({int(rep.candidates.rungs[k].branch[sel.index[k]]) for k in ks}) == 1
+        assert len({int(sel.branch[k]) for k in ks}) == 1
         # each label from the configuration itself: IK of its own FK, the branch it sits on
         for k in ks:
             sol = kinematics.ik(rep.robot, kinematics.fk(rep.robot, sel.q[k]), q_ref=sel.q[k])

@@ -33,8 +33,8 @@ def selection_dict(rep: SelectionReport) -> dict:
             row.update({
                 "joints_deg": [round(float(x), 10) for x in np.degrees(s.q[i])],
                 "labels": {"shoulder": lab.shoulder, "elbow": lab.elbow, "wrist": lab.wrist},
-                "candidates": len(rep.candidates.rungs[i]),
-                "sin_theta5": float(rep.candidates.rungs[i].sin_theta5[s.index[i]]),
+                "candidates": int(s.candidate_counts[i]),
+                "sin_theta5": float(s.sin_theta5[i]),
             })
         wps.append(row)
     return {
@@ -69,7 +69,7 @@ def selection_table(rep: SelectionReport) -> str:
     lines.append(f"{'':>3} {'start':<12} {'':>4} " + "".join(f"{v:>11.4f}" for v in np.degrees(rep.q_start)))
     for i, wp in enumerate(rep.job.waypoints):
         lines.append(f"{i:>3} {(wp.name or '')[:12]:<12} {s.labels[i].short:>4} "
-                     + "".join(f"{v:>11.4f}" for v in np.degrees(s.q[i])) + f" {len(rep.candidates.rungs[i]):>6}")
+                     + "".join(f"{v:>11.4f}" for v in np.degrees(s.q[i])) + f" {int(s.candidate_counts[i]):>6}")
     lines.append("")
     lines.append(f"cost {s.cost:.6g}: " + ", ".join(f"{k} {v:.6g}" for k, v in s.breakdown.items()))
     lines.append("motion cost by joint: " + " ".join(f"{n} {v:.4g}" for n, v in zip(names, s.motion_cost_per_joint)))

@@ -77,6 +77,15 @@ class Selection:
         Chosen controller joints, rad (NaN when not ok).
     index : (W,) int
         Index of the chosen candidate in each rung.
+    branch : (W,) int
+        The chosen candidates' ``branch`` (their label's index in
+        :data:`kinematics.labels.BRANCH_LABELS`; -1 when not ok).
+    sin_theta5 : (W,)
+        The chosen candidates' ``sin_theta5`` (NaN when not ok).
+    candidate_counts : (W,) int
+        How many candidates each rung had (what the path was chosen among). With these three,
+        what the outputs read of the candidates survives them: :func:`planner.pipeline.plan`
+        drops the candidates once the path is chosen (issue 17).
     labels : list of Label
     cost : float
         Total cost.
@@ -97,6 +106,9 @@ class Selection:
     status: SelectionStatus
     q: np.ndarray
     index: np.ndarray
+    branch: np.ndarray
+    sin_theta5: np.ndarray
+    candidate_counts: np.ndarray
     labels: list
     cost: float
     breakdown: dict
@@ -172,8 +184,9 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
     afterwards, pairwise along the path (:func:`_breakdown`).
     """
     W = len(cands.rungs)
+    counts = np.array([len(r.q) for r in cands.rungs], dtype=np.int64)
     if cands.failed:
-        return _failed(SelectionStatus.UNREACHABLE, W, profile, cands.failed)
+        return _failed(SelectionStatus.UNREACHABLE, counts, profile, cands.failed)
     ctx = make_context(robot, profile, fj)
     nodes, edges = _active(profile)
     start = start_side(robot, np.asarray(q_start, dtype=float))
@@ -181,7 +194,7 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
     flat = cands.__dict__.get("flat")          # the rungs' gathered fields, when build() made them (not computed here)
     back, acc, stuck = _recursion(ctx, edges, nodes, start, cands.rungs, edge_extra, hard, block, flat)
     if stuck is not None:
-        return _failed(SelectionStatus.INFEASIBLE, W, profile,
+        return _failed(SelectionStatus.INFEASIBLE, counts, profile,
                        [(stuck, f"waypoints[{stuck}]: no candidate can be reached from the previous waypoint "
                                 f"within the hard constraints (max_step_deg, or a linear move's configuration)")])
     idx = _walk_back(back, int(np.argmin(acc)), W)
@@ -190,7 +203,7 @@ def select(robot, cands: Candidates, profile: Profile, q_start: np.ndarray, fj: 
         {"q", "branch", "sin_theta5"} | {f for n, _ in nodes + edges for f in READS[n]}
     path = _path_side(start, cands.rungs, idx, need, flat)
     breakdown = _breakdown(ctx, nodes, edges, path, cands, idx, edge_extra)
-    return _summarise(ctx, path, idx, cost, breakdown)
+    return _summarise(ctx, path, idx, cost, breakdown, counts)
 
 
 # ----------------------------------------------------------------------------- the recursion
@@ -458,8 +471,10 @@ def _breakdown(ctx, nodes, edges, path: Side, cands, idx, edge_extra) -> dict:
     return out
 
 
-def _failed(status, W, profile, failed) -> Selection:
-    return Selection(status=status, q=np.full((W, 6), np.nan), index=np.full(W, -1), labels=[], cost=math.inf,
+def _failed(status, counts: np.ndarray, profile, failed) -> Selection:
+    W = len(counts)
+    return Selection(status=status, q=np.full((W, 6), np.nan), index=np.full(W, -1), branch=np.full(W, -1),
+                     sin_theta5=np.full(W, np.nan), candidate_counts=counts, labels=[], cost=math.inf,
                      breakdown={}, motion_per_joint_deg=np.full(6, np.nan), motion_cost_per_joint=np.full(6, np.nan),
                      largest_move_deg=math.nan,
                      min_sin_theta5=math.nan, theta5_crossings=[], label_changes=[], warnings=[], profile=profile,
@@ -471,7 +486,7 @@ def _pick(s: Side, k: int) -> Side:
                 shoulder_m=s.shoulder_m[k:k + 1], elbow=s.elbow[k:k + 1], limit_margin=s.limit_margin[k:k + 1])
 
 
-def _summarise(ctx, side: Side, idx, total, breakdown) -> Selection:
+def _summarise(ctx, side: Side, idx, total, breakdown, counts: np.ndarray) -> Selection:
     q = side.q[1:]
     branch = side.branch[1:].tolist()
     sin5 = side.sin_theta5[1:].tolist()
@@ -496,7 +511,8 @@ def _summarise(ctx, side: Side, idx, total, breakdown) -> Selection:
                         f"{math.degrees(math.asin(min(1.0, sin5[i]))):.3f} deg of 0/180)")
     for i in crossings:
         warnings.append(f"waypoints[{i}]: the move to it passes theta5 = 0/180 deg (wrist singularity) on the way")
-    return Selection(status=SelectionStatus.OK, q=q, index=idx, labels=labels, cost=total, breakdown=breakdown,
+    return Selection(status=SelectionStatus.OK, q=q, index=idx, branch=side.branch[1:], sin_theta5=side.sin_theta5[1:],
+                     candidate_counts=counts, labels=labels, cost=total, breakdown=breakdown,
                      motion_per_joint_deg=motion,
                      motion_cost_per_joint=ctx.profile.motion * np.asarray(ctx.profile.joint_weights) * np.abs(dq).sum(axis=0),
                      largest_move_deg=float(np.degrees(np.abs(dq).max())),
