@@ -91,20 +91,20 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None, 
     """
     t = traj.t
     lines = lines or {}
-    if t[0] != 0.0 or np.any(np.diff(t) <= 0.0):
-        k = int(np.argmax(np.diff(t) <= 0.0)) if t[0] == 0.0 else 0
-        raise TrajectoryViolation(f"time: not strictly increasing from 0 (sample {k}: t = {t[k]:.9g} s)")
     step = np.diff(t)
+    if t[0] != 0.0 or np.any(step <= 0.0):
+        k = int(np.argmax(step <= 0.0)) if t[0] == 0.0 else 0
+        raise TrajectoryViolation(f"time: not strictly increasing from 0 (sample {k}: t = {t[k]:.9g} s)")
     off = np.abs(step[:-1] - traj.dt) > GRID_TOL_S
     if off.any() or (len(step) and step[-1] > traj.dt + GRID_TOL_S):
         k = int(np.argmax(off)) if off.any() else len(step) - 1
         raise TrajectoryViolation(f"time: samples {k} and {k + 1} are {step[k]:.9g} s apart at t = {t[k]:.6f} s, "
                                   f"expected the control period {traj.dt:g} s (a sample skipped or repeated)")
+    del step, off                # (a sample each: not held through the checks below)
     lo, hi = robot.lower - POSITION_TOL_RAD, robot.upper + POSITION_TOL_RAD
     W = len(traj.segments)
     starts = np.concatenate([traj.segment_start, [t[-1]]])
-    seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, W - 1)
-    bounds = np.searchsorted(seg_of, np.arange(W + 1))   # t is sorted: move i's samples are one slice
+    bounds = move_bounds(t, starts, W)   # t is sorted: move i's samples are one slice
     # a sample at a boundary (to np.isclose's default tolerance) belongs to both moves: check it
     # against the stricter limits
     tol = 1e-8 + 1e-5 * np.abs(starts)
@@ -137,7 +137,19 @@ _NEAR = 1.0 - 1e-6
 #: samples gathered per step of the batched checks (:func:`_check_moves_batched`)
 CHECK_CHUNK = 1 << 14
 #: constant-jerk segments bounded together (:meth:`.trajectory.PhaseStack.extrema`)
-EXTREMA_CHUNK = 1 << 10
+EXTREMA_CHUNK = 1 << 8
+
+
+def move_bounds(t: np.ndarray, starts: np.ndarray, W: int) -> np.ndarray:
+    """(W + 1,): move i's samples are ``t[bounds[i]:bounds[i + 1]]``, for sorted ``t`` and the
+    moves' start times ``starts`` (W + 1, nondecreasing, the end last): the first sample of each
+    move but the first at or after its start. The same indices as assigning every sample to the
+    last move started at or before it (clipped to the moves) and finding where each move's run of
+    samples begins, without that (samples,) array."""
+    out = np.empty(W + 1, dtype=np.intp)
+    out[0], out[W] = 0, len(t)
+    out[1:W] = np.searchsorted(t, starts[1:W], side="left")
+    return out
 
 
 def _ranges(lo: np.ndarray, hi: np.ndarray):
@@ -146,6 +158,22 @@ def _ranges(lo: np.ndarray, hi: np.ndarray):
     owner = np.repeat(np.arange(len(lo)), n)
     first = np.concatenate([[0], np.cumsum(n)[:-1]])
     return lo[owner] + np.arange(int(n.sum())) - first[owner], owner
+
+
+def _range_chunks(lo: np.ndarray, hi: np.ndarray, size: int):
+    """:func:`_ranges` ``(indices, slice numbers)`` in consecutive pieces of ``size`` entries
+    (the last shorter), each built from the slices it overlaps only: the same entries in the same
+    order, without the whole (entries,) arrays at once."""
+    n = np.maximum(hi - lo, 0)
+    end = np.cumsum(n)                      # where each slice ends in the whole sequence
+    total = int(end[-1]) if len(end) else 0
+    for c0 in range(0, total, size):
+        c1 = min(c0 + size, total)
+        a = int(np.searchsorted(end, c0, side="right"))           # the slice holding entry c0 ...
+        b = int(np.searchsorted(end, c1 - 1, side="right")) + 1   # ... and the one holding entry c1 - 1
+        idx, owner = _ranges(lo[a:b], hi[a:b])
+        first = int(end[a] - n[a])          # slice a's first entry
+        yield idx[c0 - first:c1 - first], owner[c0 - first:c1 - first] + a
 
 
 def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, starts, lo, hi, torque, lines):
@@ -167,13 +195,12 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
          "jerk": np.array([x.jerk for x in lims])}
     m_lo = np.minimum(bounds[:-1], near_lo[:-1])
     m_hi = np.maximum(bounds[1:], near_hi[1:])
-    idx, mv = _ranges(m_lo, m_hi)
     used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
     checks = [(traj.qd, "vel"), (traj.qdd, "acc")] + ([(traj.jerk, "jerk")] if traj.jerk is not None else [])
-    # in chunks of samples, so that the gathered (m, 6) temporaries stay a few MB on any plan
-    # (the running maximum of the ratios is the maximum over all: the same number)
-    for c0 in range(0, len(idx), CHECK_CHUNK):
-        ii, mm = idx[c0:c0 + CHECK_CHUNK], mv[c0:c0 + CHECK_CHUNK]
+    # in chunks of samples, so that the gathered (m, 6) temporaries (and the sample indices
+    # themselves) stay a few MB on any plan (the running maximum of the ratios is the maximum
+    # over all: the same number)
+    for ii, mm in _range_chunks(m_lo, m_hi, CHECK_CHUNK):
         for arr, key in checks:
             vals = np.abs(arr[ii])
             Lm = L[key][mm]
@@ -231,9 +258,8 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
         sel[list(lines)] = False
         moves = np.flatnonzero(sel)
         if len(moves):
-            k_all, owner = _ranges(m_lo[moves], m_hi[moves])
-            for c0 in range(0, len(k_all), CHECK_CHUNK):
-                k, mvs = k_all[c0:c0 + CHECK_CHUNK], moves[owner[c0:c0 + CHECK_CHUNK]]
+            for k, owner in _range_chunks(m_lo[moves], m_hi[moves], CHECK_CHUNK):
+                mvs = moves[owner]
                 r = traj.q[k] - q_path[mvs]
                 dm = d[mvs]
                 dev = np.abs(r - (np.einsum("ij,ij->i", r, dm) / dd[mvs])[:, None] * dm)
