@@ -311,10 +311,7 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
     stages["select"] = time.perf_counter() - t0
     if rep.selection.status != "ok":
         raise JobError([("waypoints", "; ".join(r for _, r in rep.selection.failed))])
-    # the path is chosen: what the later stages and the outputs read of the candidates is in the
-    # selection (branch, sin_theta5, candidate_counts); the candidates themselves go before the
-    # time law allocates its samples (issue 17: 48 MB of 130 at 10,000 waypoints)
-    rep.candidates = None
+    _release_candidates(rep)
     rh = job.return_home
     fj_home = return_home_fj if return_home_fj is not None else (rh.fj if rh is not None else None)
     pl_home = rh.pl if rh is not None else 10
@@ -351,6 +348,29 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
     stem = d.file_stem(job.name)
     return Plan(selection=rep, trajectory=traj, dialect=dialect, stage_seconds=stages, created_ns=created_ns,
                 program_files={f"{stem}.{ext}": text for ext, text in files.items()})
+
+
+#: the arrays of a :class:`~planner.selection.select.Selection` that :func:`_release_candidates` allocates anew
+_KEPT_ARRAYS = ("q", "index", "branch", "sin_theta5", "candidate_counts", "motion_per_joint_deg", "motion_cost_per_joint")
+
+
+def _release_candidates(rep: SelectionReport) -> None:
+    """Drop the candidates of a report whose path is chosen, before the time law allocates its
+    samples (issue 17: 48 of the 131 MB a 10,000-waypoint plan held): what the later stages and
+    the outputs read of them is in the selection (``branch``, ``sin_theta5``, ``candidate_counts``).
+
+    What the report keeps that the selection made while the candidates lived (the chosen path's
+    arrays, its labels, the targets) is allocated anew once they are gone, with the same values:
+    left where it was, it sits between the holes the candidates leave in the heap, and the
+    samples (a few arrays of megabytes each) could not reuse that space. Measured (glibc, plan()
+    of the grid job, peak RSS growth, fresh processes): 10,000 waypoints 115 -> 110 MB, 20,000
+    236 -> 200 MB; 1,000 and 3,000 alike within 0.5 MB."""
+    rep.candidates = None
+    sel = rep.selection
+    for name in _KEPT_ARRAYS:
+        setattr(sel, name, getattr(sel, name).copy())
+    sel.labels = list(sel.labels)
+    rep.T_base_tcp = rep.T_base_tcp.copy()
 
 
 def warm_up(modes=(DEFAULT_MODE,)) -> None:

@@ -95,8 +95,14 @@ def test_a_plan_drops_the_candidates_and_says_what_they_said(name):
     p = plan(job)
     rep = run_selection(job)
     assert p.selection.candidates is None and rep.candidates is not None
-    rows = selection_dict(p.selection)["waypoints"]
     sel = rep.selection
+    kept = p.selection.selection          # allocated anew once the candidates went: the same values
+    for f in ("q", "index", "branch", "sin_theta5", "candidate_counts", "motion_per_joint_deg", "motion_cost_per_joint"):
+        a, b = getattr(kept, f), getattr(sel, f)
+        assert a.dtype == b.dtype and np.array_equal(a, b), f
+    assert kept.labels == sel.labels and np.array_equal(p.selection.T_base_tcp, rep.T_base_tcp)
+    assert (kept.cost, kept.breakdown, kept.warnings) == (sel.cost, sel.breakdown, sel.warnings)
+    rows = selection_dict(p.selection)["waypoints"]
     for i, row in enumerate(rows):
         r = rep.candidates.rungs[i]
         assert row["candidates"] == len(r.q)
