@@ -350,8 +350,10 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
                 program_files={f"{stem}.{ext}": text for ext, text in files.items()})
 
 
-#: the arrays of a :class:`~planner.selection.select.Selection` that :func:`_release_candidates` allocates anew
-_KEPT_ARRAYS = ("q", "index", "branch", "sin_theta5", "candidate_counts", "motion_per_joint_deg", "motion_cost_per_joint")
+#: candidates of a plan (all rungs together) from which :func:`_release_candidates` gives the heap
+#: space they leave back to the system: below it the heap walk (0.2-0.7 ms measured at 10-1,000
+#: waypoints) costs more than the few MB it returns; at 10,000 waypoints (376,000 candidates) 3.4 ms
+TRIM_CANDIDATES = 50_000
 
 
 def _release_candidates(rep: SelectionReport) -> None:
@@ -359,18 +361,30 @@ def _release_candidates(rep: SelectionReport) -> None:
     samples (issue 17: 48 of the 131 MB a 10,000-waypoint plan held): what the later stages and
     the outputs read of them is in the selection (``branch``, ``sin_theta5``, ``candidate_counts``).
 
-    What the report keeps that the selection made while the candidates lived (the chosen path's
-    arrays, its labels, the targets) is allocated anew once they are gone, with the same values:
-    left where it was, it sits between the holes the candidates leave in the heap, and the
-    samples (a few arrays of megabytes each) could not reuse that space. Measured (glibc, plan()
-    of the grid job, peak RSS growth, fresh processes): 10,000 waypoints 115 -> 110 MB, 20,000
-    236 -> 200 MB; 1,000 and 3,000 alike within 0.5 MB."""
+    Freed, most of that memory stays with the process: the allocator keeps the holes the
+    candidates and the selection's temporaries leave in its heap (30 MB at 10,000 waypoints), and
+    the samples, a few arrays of megabytes each, mostly do not fit them. So a large plan then
+    gives those free pages back to the system (:func:`_trim_heap`). Measured (plan() of the
+    10,000-waypoint grid job, peak RSS growth, fresh processes under five different heap
+    histories): without it 109-114 MB, and 110-127 MB with the time law as of 9842b27 (as its large
+    arrays happened to reuse the holes or not); with it 108-111 and 111-112 MB."""
     rep.candidates = None
-    sel = rep.selection
-    for name in _KEPT_ARRAYS:
-        setattr(sel, name, getattr(sel, name).copy())
-    sel.labels = list(sel.labels)
-    rep.T_base_tcp = rep.T_base_tcp.copy()
+    if int(rep.selection.candidate_counts.sum()) >= TRIM_CANDIDATES:
+        _trim_heap()
+
+
+def _trim_heap() -> None:
+    """glibc's ``malloc_trim(0)``: the free pages of the heap go back to the system (the memory
+    in use is not touched). Elsewhere (another C library, another system) nothing."""
+    import sys
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes              # (numpy has imported it already)
+    try:
+        trim = ctypes.CDLL(None).malloc_trim
+    except (OSError, AttributeError):
+        return
+    trim(0)
 
 
 def warm_up(modes=(DEFAULT_MODE,)) -> None:

@@ -85,18 +85,23 @@ def test_an_unreachable_selection_counts_its_candidates():
     assert (sel.branch == -1).all() and np.isnan(sel.sin_theta5).all()
 
 
+@pytest.mark.parametrize("trim", [False, True])
 @pytest.mark.parametrize("name", sorted(JOBS))
-def test_a_plan_drops_the_candidates_and_says_what_they_said(name):
+def test_a_plan_drops_the_candidates_and_says_what_they_said(name, trim, monkeypatch):
     """The plan's report has no candidates; its plan.json rows and selection table give each
     waypoint's candidate count and the chosen candidate's sin(theta5) as the candidates do (a
     report of run_selection, which keeps them), and its trajectory is the one timed from that
-    report, bit for bit."""
+    report, bit for bit; with the freed heap given back to the system (``trim``, as a large plan
+    does) or not."""
+    import planner.pipeline as pipeline
+    if trim:
+        monkeypatch.setattr(pipeline, "TRIM_CANDIDATES", 0)
     job = JOBS[name]()
     p = plan(job)
     rep = run_selection(job)
     assert p.selection.candidates is None and rep.candidates is not None
     sel = rep.selection
-    kept = p.selection.selection          # allocated anew once the candidates went: the same values
+    kept = p.selection.selection
     for f in ("q", "index", "branch", "sin_theta5", "candidate_counts", "motion_per_joint_deg", "motion_cost_per_joint"):
         a, b = getattr(kept, f), getattr(sel, f)
         assert a.dtype == b.dtype and np.array_equal(a, b), f
@@ -115,3 +120,17 @@ def test_a_plan_drops_the_candidates_and_says_what_they_said(name):
                           return_home_pl=rh.pl if rh is not None else 10, dialect=p.dialect)
     for f in ("t", "q", "qd", "qdd", "jerk"):
         assert np.array_equal(getattr(p.trajectory, f), getattr(traj, f)), f
+
+
+def test_the_heap_trim_is_glibcs_or_nothing(monkeypatch):
+    """malloc_trim(0) on Linux (the C library's; a process without it: nothing), nothing elsewhere;
+    the memory in use keeps its values."""
+    import planner.pipeline as pipeline
+    a = np.arange(1 << 20, dtype=float)
+    b = a.copy()
+    pipeline._trim_heap()
+    assert np.array_equal(a, b)
+    monkeypatch.setattr("sys.platform", "darwin")
+    import ctypes
+    monkeypatch.setattr(ctypes, "CDLL", lambda *_: (_ for _ in ()).throw(AssertionError("not on darwin")))
+    pipeline._trim_heap()
