@@ -507,13 +507,23 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
         from ..errors import TimingError
         raise TimingError(f"dt: a {T:.6g} s trajectory at {dt * 1e3:g} ms is {n + 1} samples, above the limit of "
                           f"{MAX_SAMPLES} (about {MAX_SAMPLES * 192 / 1e9:.1f} GB of samples): use a longer control period")
-    t = np.arange(n + 1) * dt
-    if T - t[-1] > 1e-9:
-        t = np.append(t, T)
+    # (k dt in place, and the final time in the one array: no temporaries of the samples' length)
+    tail = T - n * dt > 1e-9
+    t = np.arange(n + 1 + tail, dtype=float)
+    t *= dt
+    if tail:
+        t[-1] = T
     q, qd, qdd, jk = _sample_arrays(len(t))
-    # t is sorted, so each segment's samples are one slice: [bounds[i], bounds[i + 1])
-    seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segments) - 1)
-    bounds = np.searchsorted(seg_of, np.arange(len(segments) + 1))
+    # t is sorted, so each segment's samples are one slice: [bounds[i], bounds[i + 1]), from the
+    # first sample at or after its start (the last segment's to the end; no per-sample array of
+    # segment numbers: seg_of() gives a chunk's)
+    S = len(segments)
+    bounds = np.empty(S + 1, dtype=np.intp)
+    bounds[0], bounds[S] = 0, len(t)
+    bounds[1:S] = np.searchsorted(t, starts[1:S], side="left")
+
+    def seg_of(i):
+        return np.searchsorted(bounds, i, side="right") - 1
     # the joint-space constant-jerk segments all at once (PhaseStack), the others one by one
     phase = [i for i, seg in enumerate(segments) if isinstance(seg, PhaseSegment) and seg.t.shape[0] == 6]
     stack_of = np.full(len(segments), -1)
@@ -536,11 +546,11 @@ def sample_segments(segments, durations: np.ndarray, dt: float):
         for c0 in range(0, m, SAMPLE_CHUNK):
             if at is None:
                 c = slice(lo + c0, lo + min(m, c0 + SAMPLE_CHUNK))
-                so = seg_of[c]
+                so = seg_of(np.arange(c.start, c.stop))
                 stack.evaluate_sorted(stack_of[so], t[c] - starts[so], out=(q[c], qd[c], qdd[c], jk[c]))
             else:
                 ci = at[c0:c0 + SAMPLE_CHUNK]
-                so = seg_of[ci]
+                so = seg_of(ci)
                 q[ci], qd[ci], qdd[ci], jk[ci] = stack.evaluate_sorted(stack_of[so], t[ci] - starts[so])
     is_phase = np.zeros(len(segments), dtype=bool)
     is_phase[phase] = True
