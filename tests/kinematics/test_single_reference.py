@@ -1,0 +1,146 @@
+"""Issue 17's faster single-pose paths against the code they replace, kept verbatim in
+``_single_reference.py``: bit for bit the same IKSolution (every float by its bytes, NaN
+patterns included, every flag, status and reason), the same variants, the same errors.
+
+* ``kinematics.ik(T)`` of one (4, 4) pose (``sixr ik``): the scalar solver ``ik_single``;
+* ``kinematics.ik(T, check=True)`` + ``kinematics.variants`` (the ``/v1/ik`` computation): the
+  scalar twin of the batched solver, the scalar FK guard and the single-pose variants;
+
+on random poses of every spherical library robot (joints 0.5 rad beyond the limits, poses out of
+reach or inside the minimum radius, random ``q_ref``), exactly singular and near-singular poses
+(``test_single_paths.poses``), poses with joints at, just inside and just outside the limits,
+and invalid poses; the variants also for every other solvable robot (their batched solutions of
+one pose go through the same single-pose variants).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import _single_reference as ref
+import kinematics
+from conftest import SOLVABLE, SPHERICAL, load
+from kinematics.errors import KinematicsError
+from kinematics.tolerances import LIMIT_TOL_RAD
+from test_single_paths import poses
+
+MEASURES = ("sin_theta5", "elbow", "shoulder_m", "wrist_singular", "shoulder_singular", "label_index")
+
+
+def same_array(a, b) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def assert_identical(new, old):
+    """Two single-pose IKSolutions: the same bytes in every array, the same status and reason."""
+    assert new.shape == old.shape == ()
+    assert same_array(new.q, old.q)
+    assert same_array(new.valid, old.valid) and same_array(new.within_limits, old.within_limits)
+    assert type(new.status) is type(old.status) and int(new.status) == int(old.status)
+    assert same_array(new.reach_excess_m, old.reach_excess_m)
+    assert same_array(new.inner_deficit_m, old.inner_deficit_m)
+    for m in MEASURES:
+        assert same_array(getattr(new, m), getattr(old, m)), m
+    assert new.reason() == old.reason()
+    assert new.status_name() == old.status_name()
+
+
+def assert_same_variants(new, old):
+    assert same_array(new.q, old.q) and same_array(new.branch, old.branch)
+    for m in ("sin_theta5", "shoulder_m", "elbow", "label_index"):
+        assert same_array(getattr(new, m), getattr(old, m)), m
+    assert new.labels == old.labels and len(new) == len(old)
+
+
+def limit_poses(robot, seed):
+    """Joints at a limit, LIMIT_TOL_RAD / 2 inside and outside it, and 2 LIMIT_TOL_RAD outside,
+    one joint at a time (the others random inside): the poses whose branches sit on the
+    limit tests."""
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.lower, robot.upper
+    out = []
+    for j in range(6):
+        for edge, sgn in ((lo[j], -1.0), (hi[j], 1.0)):
+            for d in (0.0, -0.5 * LIMIT_TOL_RAD, 0.5 * LIMIT_TOL_RAD, 2 * LIMIT_TOL_RAD):
+                q = rng.uniform(lo, hi)
+                q[j] = edge + sgn * d
+                out.append((robot.chain, kinematics.fk(robot, q), q if j % 2 else None))
+    return out
+
+
+def cases(robot, n, seed):
+    return poses(robot, n, seed) + limit_poses(robot, seed + 1)
+
+
+@pytest.mark.parametrize("name", SPHERICAL)
+def test_ik_of_one_pose_is_the_old_answer(name):
+    robot = load(name)
+    for chain, T, q_ref in cases(robot, 300, 21):
+        assert_identical(kinematics.ik(chain, T, q_ref=q_ref), ref.ik_one(chain, T, q_ref=q_ref))
+
+
+@pytest.mark.parametrize("name", SPHERICAL)
+def test_v1_ik_computation_is_the_old_answer(name):
+    robot = load(name)
+    for chain, T, q_ref in cases(robot, 300, 31):
+        new = kinematics.ik(chain, T, q_ref=q_ref, check=True)
+        old = ref.ik_one(chain, T, q_ref=q_ref, check=True)
+        assert_identical(new, old)
+        assert_same_variants(kinematics.variants(chain, new), ref.variants_one(chain, old))
+
+
+@pytest.mark.parametrize("name", SPHERICAL)
+def test_fk_guard_flags_are_the_old_flags(name):
+    """The scalar FK guard on joints moved off the solution by 0, 1e-13, 1e-10, 3e-10, 1e-9
+    or 1e-6 rad (flags on both sides of the tolerance): the old guard's flags."""
+    from kinematics.fk import fk_check_single
+    robot = load(name)
+    rng = np.random.default_rng(4)
+    n = 0
+    for chain, T, q_ref in cases(robot, 80, 41):
+        sol = ref.ik_one(chain, T, q_ref=q_ref, check=True)
+        q = np.where(sol.valid[:, None], sol.q, 0.0)
+        for bump in (0.0, 1e-13, 1e-10, 3e-10, 1e-9, 1e-6):
+            qq = q.copy()
+            qq[rng.integers(0, 8), rng.integers(0, 6)] += bump
+            args = (chain, qq.reshape(-1).tolist(), sol.valid.tolist(), T.tolist())
+            got = fk_check_single(*args)
+            assert got == ref.fk_check_single(*args)
+            n += not all(got)
+    assert n > 0
+
+
+@pytest.mark.parametrize("name", [n for n in SOLVABLE if n not in SPHERICAL])
+def test_variants_of_other_classes_are_the_old_variants(name):
+    robot = load(name)
+    rng = np.random.default_rng(7)
+    for T in kinematics.fk(robot, rng.uniform(robot.lower - 0.3, robot.upper + 0.3, (6, 6))):
+        sol = kinematics.ik(robot, T, check=True)
+        assert_same_variants(kinematics.variants(robot, sol), ref.variants_one(robot, sol))
+
+
+def bad_poses(robot):
+    T = kinematics.fk(robot, np.full(6, 0.2))
+    out = []
+    for i, j, v in ((0, 0, np.nan), (1, 3, np.inf), (2, 2, 1.1), (3, 0, 0.5), (3, 3, 2.0)):
+        B = T.copy()
+        B[i, j] = v
+        out.append((B, None))
+    out.append((T, np.zeros(5)))
+    out.append((T, np.zeros((2, 6))))
+    out.append((T, [0.0, 0.0, np.nan, 0.0, 0.0, 0.0]))
+    return out
+
+
+@pytest.mark.parametrize("name", SPHERICAL)
+@pytest.mark.parametrize("check", [False, True])
+def test_errors_are_the_old_errors(name, check):
+    robot = load(name)
+    for T, q_ref in bad_poses(robot):
+        with pytest.raises(KinematicsError) as old:
+            ref.ik_one(robot, T, q_ref=q_ref, check=check)
+        with pytest.raises(KinematicsError) as new:
+            kinematics.ik(robot, T, q_ref=q_ref, check=check)
+        assert str(new.value) == str(old.value)
