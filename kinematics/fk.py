@@ -181,42 +181,162 @@ def fk_check_single(chain: Chain, q, valid, T) -> list[bool]:
     share their first three D-H angles (the two wrists of one arm) share the frame after J3.
     Returns, per branch, ``|dp|^2 <= CHECK_POS_TOL_M^2`` and every rotation entry within
     ``CHECK_ROT_TOL_RAD``, the tests of :func:`fk_check`.
+
+    Runs the chain's own straight-line code (:func:`_fk_check_code`, compiled once per chain):
+    the recursion of :func:`_frames_single` with the chain's constants as literals and its
+    loops unrolled, the same operations on the same values in the same order, so the same
+    floats and flags (``tests/kinematics/test_single_reference.py`` holds it to the loop).
     """
-    (T0, b, off, a, ca_l, sa_l, sign, couple, Tt) = scalar_constants(chain)
-    cos, sin = math.cos, math.sin
-    (t00, t01, t02, t03), (t10, t11, t12, t13), (t20, t21, t22, t23) = Tt[0], Tt[1], Tt[2]
-    (g00, g01, g02, g03), (g10, g11, g12, g13), (g20, g21, g22, g23) = T[0], T[1], T[2]
-    rot_tol, pos_tol2 = CHECK_ROT_TOL_RAD, CHECK_POS_TOL_M * CHECK_POS_TOL_M
-    arms: dict = {}
-    out = [True] * len(valid)
-    for k, v in enumerate(valid):
-        if not v:
+    return _fk_check_fn(chain)(q, valid, T)
+
+
+@lru_cache(maxsize=128)
+def _fk_check_fn(chain: Chain):
+    """:func:`fk_check_single`'s function for ``chain``, from :func:`_fk_check_code`."""
+    env = {"cos": math.cos, "sin": math.sin}
+    exec(compile(_fk_check_code(chain), f"<fk_check_single {chain.name}>", "exec"), env)
+    return env["check"]
+
+
+def _lit(v: float) -> str:
+    """A float as a source literal that reads back as the same float (negatives parenthesised)."""
+    r = repr(float(v))
+    return f"({r})" if r.startswith("-") else r
+
+
+def _lin(terms) -> float | str:
+    """The source of ``t1 + t2 + ...`` (left to right), each term ``(sign, a, b)`` the product
+    ``sign * a * b`` of two operands, each a float (a constant of the chain or the target) or the
+    name of a local: constant products are folded (the same float the run would compute), a
+    product by a constant 0.0 is dropped and one by +-1.0 is the other operand, possibly negated
+    (``x + (-y)`` written ``x - y``). Dropping a zero term changes at most the sign of a zero
+    result; every other value is the float of the full expression. A float when the whole sum is
+    a constant."""
+    acc: float | str | None = None
+    for sign, a, b in terms:
+        if isinstance(a, float) and isinstance(b, float):
+            v: float | str = sign * (a * b)
+        elif isinstance(a, float) or isinstance(b, float):
+            k, x = (a, b) if isinstance(a, float) else (b, a)
+            k = sign * k
+            if k == 0.0:
+                continue
+            v = x if k == 1.0 else (("-", x) if k == -1.0 else f"{_lit(k)} * {x}")   # type: ignore[assignment]
+        else:
+            v = f"{a} * {b}" if sign > 0 else ("-", f"{a} * {b}")   # type: ignore[assignment]
+        if isinstance(v, float) and v == 0.0:
             continue
-        qk = q[6 * k:6 * k + 6]
-        th = [off[j] + sign[j] * qk[j] for j in range(6)]
-        for (j, i, f) in couple:
-            th[j] += f * qk[i]
-        key = (th[0], th[1], th[2])
-        frame = arms.get(key)
-        if frame is None:
-            frame = _frames_single(T0, b, a, ca_l, sa_l, th, 0, 3, cos, sin)
-            arms[key] = frame
-        x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = _frames_single(frame, b, a, ca_l, sa_l, th, 3, 6, cos, sin)
-        # frame @ T_flange_tcp, compared entry by entry
-        d = (x0 * t00 + y0 * t10 + z0 * t20 - g00, x1 * t00 + y1 * t10 + z1 * t20 - g10,
-             x2 * t00 + y2 * t10 + z2 * t20 - g20, x0 * t01 + y0 * t11 + z0 * t21 - g01,
-             x1 * t01 + y1 * t11 + z1 * t21 - g11, x2 * t01 + y2 * t11 + z2 * t21 - g21,
-             x0 * t02 + y0 * t12 + z0 * t22 - g02, x1 * t02 + y1 * t12 + z1 * t22 - g12,
-             x2 * t02 + y2 * t12 + z2 * t22 - g22)
-        e0 = x0 * t03 + y0 * t13 + z0 * t23 + p0 - g03
-        e1 = x1 * t03 + y1 * t13 + z1 * t23 + p1 - g13
-        e2 = x2 * t03 + y2 * t13 + z2 * t23 + p2 - g23
-        bad = e0 * e0 + e1 * e1 + e2 * e2 > pos_tol2
-        for di in d:
-            if abs(di) > rot_tol:
-                bad = True
-        out[k] = not bad
-    return out
+        neg = isinstance(v, tuple)
+        body = v[1] if neg else v   # type: ignore[index]
+        if acc is None:
+            acc = ("-" + body if neg else body) if isinstance(body, str) else body
+        elif isinstance(acc, float) and isinstance(body, float):
+            acc = acc + body
+        else:
+            lhs = _lit(acc) if isinstance(acc, float) else acc
+            if isinstance(body, float):
+                acc = f"{lhs} + {_lit(body)}"
+            else:
+                acc = f"{lhs} {'-' if neg else '+'} {body}"
+    return 0.0 if acc is None else acc
+
+
+def _fk_check_code(chain: Chain) -> str:
+    """The source of ``check(q, valid, T) -> list[bool]``: :func:`fk_check_single` for
+    ``chain``, written out. Each value is the one :func:`_frames_single` (or the loop's residual
+    and tests) computes, with the chain's constants as literals and every sum through
+    :func:`_lin`: constants folded, terms with a constant factor 0 dropped (which can change
+    only the sign of a zero, and the tests take absolute values and squares), products by +-1
+    left out; the remaining operations in the loop's order, so the same flags. Locals are
+    versioned per joint (``x0_3``: x0 after joint 3), as the loop's tuple assignments read the
+    values before the step."""
+    (T0, b, off, a, ca_l, sa_l, sign, couple, Tt) = scalar_constants(chain)
+    L = _lit
+    lines: list[str] = []
+
+    def val(name: str, expr, indent: str):
+        """``expr`` as the value of ``name``: a float stays a constant, an expression is assigned."""
+        if isinstance(expr, float) or expr.isidentifier():
+            return expr
+        lines.append(f"{indent}{name} = {expr}")
+        return name
+
+    head = ["def check(q, valid, T, cos=cos, sin=sin):",
+            "    (g00, g01, g02, g03), (g10, g11, g12, g13), (g20, g21, g22, g23) = T[0], T[1], T[2]",
+            "    arms = {}",
+            "    out = [True] * len(valid)",
+            "    for k in range(len(valid)):",
+            "        if not valid[k]:",
+            "            continue",
+            "        q0, q1, q2, q3, q4, q5 = q[6 * k:6 * k + 6]"]
+    lines += head
+    I8 = " " * 8
+    th = []
+    for j in range(6):
+        th.append(val(f"th{j}", _lin([(1.0, float(off[j]), 1.0), (1.0, float(sign[j]), f"q{j}")]), I8))
+    for (j, i, f) in couple:   # th_j += f q_i
+        th[j] = val(f"th{j}c", _lin([(1.0, th[j], 1.0), (1.0, float(f), f"q{i}")]), I8)
+
+    def steps(F, j0, j1, indent):
+        x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = F
+        for i in range(j0, j1):
+            ca, sa, bi, ai = float(ca_l[i]), float(sa_l[i]), float(b[i]), float(a[i])
+            lines.append(f"{indent}c{i} = cos({th[i]}); s{i} = sin({th[i]})")
+            c, s = f"c{i}", f"s{i}"
+            if bi:
+                p0, p1, p2 = (val(f"p{r}_{i}b", _lin([(1.0, pv, 1.0), (1.0, bi, zv)]), indent)
+                              for r, pv, zv in ((0, p0, z0), (1, p1, z1), (2, p2, z2)))
+            xn = [val(f"x{r}_{i}", _lin([(1.0, c, xv), (1.0, s, yv)]), indent)
+                  for r, xv, yv in ((0, x0, y0), (1, x1, y1), (2, x2, y2))]
+            rr = [val(f"r{r}_{i}", _lin([(1.0, c, yv), (-1.0, s, xv)]), indent)
+                  for r, xv, yv in ((0, x0, y0), (1, x1, y1), (2, x2, y2))]
+            zs = (z0, z1, z2)
+            if not ca:
+                yn = [val(f"y{r}_{i}", _lin([(1.0, sa, zs[r])]), indent) for r in range(3)]
+                zn = [val(f"z{r}_{i}", _lin([(1.0, -sa, rr[r])]), indent) for r in range(3)]
+            elif not sa:
+                yn = [val(f"y{r}_{i}", _lin([(1.0, ca, rr[r])]), indent) for r in range(3)]
+                zn = [val(f"z{r}_{i}", _lin([(1.0, ca, zs[r])]), indent) for r in range(3)]
+            else:
+                yn = [val(f"y{r}_{i}", _lin([(1.0, ca, rr[r]), (1.0, sa, zs[r])]), indent) for r in range(3)]
+                zn = [val(f"z{r}_{i}", _lin([(1.0, ca, zs[r]), (-1.0, sa, rr[r])]), indent) for r in range(3)]
+            x0, x1, x2 = xn
+            y0, y1, y2 = yn
+            z0, z1, z2 = zn
+            if ai:
+                p0, p1, p2 = (val(f"p{r}_{i}a", _lin([(1.0, pv, 1.0), (1.0, ai, xv)]), indent)
+                              for r, pv, xv in ((0, p0, x0), (1, p1, x1), (2, p2, x2)))
+        return [x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2]
+
+    F0 = [float(T0[r][col]) for col in range(4) for r in range(3)]
+    lines.append(f"{I8}key = ({th[0]}, {th[1]}, {th[2]})")
+    lines.append(f"{I8}frame = arms.get(key)")
+    lines.append(f"{I8}if frame is None:")
+    F3 = steps(F0, 0, 3, I8 + "    ")
+    names = [f"f{n}" for n in range(12)]
+    var = [n for n, v in zip(names, F3) if isinstance(v, str)]
+    for n, v in zip(names, F3):
+        if isinstance(v, str):
+            lines.append(f"{I8}    {n} = {v}")
+    tup = "(" + ", ".join(var) + ("," if len(var) == 1 else "") + ")"
+    lines.append(f"{I8}    arms[key] = {tup}")
+    lines.append(f"{I8}else:")
+    lines.append(f"{I8}    {tup} = frame")
+    F3 = [n if isinstance(v, str) else v for n, v in zip(names, F3)]
+    x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = steps(F3, 3, 6, I8)
+    X, Y, Z, P = (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (p0, p1, p2)
+    t = [[float(Tt[r][col]) for col in range(4)] for r in range(3)]
+    # frame @ T_flange_tcp minus the target, entry by entry, as the loop
+    e = [val(f"e{r}", _lin([(1.0, X[r], t[0][3]), (1.0, Y[r], t[1][3]), (1.0, Z[r], t[2][3]), (1.0, P[r], 1.0),
+                            (-1.0, f"g{r}3", 1.0)]), I8) for r in range(3)]
+    rot = [_lin([(1.0, X[r], t[0][col]), (1.0, Y[r], t[1][col]), (1.0, Z[r], t[2][col]), (-1.0, f"g{r}{col}", 1.0)])
+           for col in range(3) for r in range(3)]
+    tests = [f"{e[0]} * {e[0]} + {e[1]} * {e[1]} + {e[2]} * {e[2]} > {L(CHECK_POS_TOL_M * CHECK_POS_TOL_M)}"]
+    tests += [f"abs({d}) > {L(CHECK_ROT_TOL_RAD)}" for d in rot]
+    lines.append(f"{I8}if " + " or ".join(tests) + ":")
+    lines.append(f"{I8}    out[k] = False")
+    lines.append("    return out")
+    return "\n".join(lines) + "\n"
 
 
 def _frames_single(F, b, a, ca_l, sa_l, th, j0, j1, cos, sin):
