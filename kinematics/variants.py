@@ -160,12 +160,13 @@ def _limit_lists(chain) -> tuple[list[float], list[float]]:
 def _variants_single(chain, sol: IKSolution) -> Variants:
     """:func:`variants` of a single-pose solution (batch shape ()) in plain floats: the same
     arithmetic as :func:`expand_variants` (``q + 2 pi (m_lo + digit)``, digits of the last joint
-    fastest) and the same repeat test, without a numpy call per pair of variants."""
+    fastest) and the same repeat test, without a numpy call per pair of variants. The
+    singularity measures of the spherical solvers' single-pose answers are read from their lists
+    (:func:`_measure_lists`), not through the expanded (8,) arrays."""
     lo, hi = _limit_lists(chain)
-    lo0, lo1, lo2, lo3, lo4, lo5 = lo
-    hi0, hi1, hi2, hi3, hi4, hi5 = hi
-    qf = sol.q.reshape(-1).tolist()
-    ok = sol.within_limits.tolist()
+    bounds = tuple(zip(lo, hi))
+    lists = getattr(sol, "_single_lists", None)   # (q, within) of the scalar solvers: the arrays' floats
+    qf, ok = lists if lists is not None else (sol.q.reshape(-1).tolist(), sol.within_limits.tolist())
     ceil, floor = math.ceil, math.floor
     same = SAME_JOINTS_RAD
     flat: list[float] = []
@@ -175,28 +176,51 @@ def _variants_single(chain, sol: IKSolution) -> Variants:
     for k in range(len(ok)):
         if not ok[k]:
             continue
-        qk = [0.0 if x != x else x for x in qf[6 * k:6 * k + 6]]
+        qk = qf[6 * k:6 * k + 6]
+        if qk[0] != qk[0] or qk[1] != qk[1] or qk[2] != qk[2] or qk[3] != qk[3] or qk[4] != qk[4] or qk[5] != qk[5]:
+            qk = [0.0 if x != x else x for x in qk]
         # a variant of this branch can repeat one of branch k' only if the two branches' joints
         # agree modulo 2 pi (variants of one branch differ by 2 pi somewhere): compare with
-        # those branches' variants only (1e-9: far looser than SAME_JOINTS_RAD plus round-off)
+        # those branches' variants only (1e-9: far looser than SAME_JOINTS_RAD plus round-off);
+        # J4 first, where the two wrists of one arm differ by pi
         near: list[tuple[float, ...]] = []
         for kk, qb in bases:
-            for j in range(6):
+            for j in (3, 1, 2, 4, 5, 0):
                 d = qk[j] - qb[j]
                 if abs(d - TWO_PI * round(d / TWO_PI)) >= 1e-9:
                     break
             else:
                 near += kept[kk]
         bases.append((k, qk))
-        mine: list[tuple[float, ...]] = []
-        kept[k] = mine
         # per joint: the in-limit values q + 2 pi m, m from ceil((lo - q) / 2 pi) to floor((hi - q) / 2 pi)
         choices = []
-        for j, l, h in ((0, lo0, hi0), (1, lo1, hi1), (2, lo2, hi2), (3, lo3, hi3), (4, lo4, hi4), (5, lo5, hi5)):
-            x = qk[j]
-            m_lo = ceil((l - x) / TWO_PI)
-            m_hi = floor((h - x) / TWO_PI)
-            choices.append((x + TWO_PI * m_lo,) if m_lo == m_hi else [x + TWO_PI * m for m in range(m_lo, m_hi + 1)])
+        n = 1
+        for x, (lj, hj) in zip(qk, bounds):
+            m_lo = ceil((lj - x) / TWO_PI)
+            m_hi = floor((hj - x) / TWO_PI)
+            if m_lo == m_hi:
+                choices.append((x + TWO_PI * m_lo,))
+            else:
+                c = [x + TWO_PI * m for m in range(m_lo, m_hi + 1)]
+                n *= len(c)
+                choices.append(c)
+        if not near:   # nothing to repeat: every variant is kept
+            if n == 1:
+                v = tuple(c[0] for c in choices)
+                flat += v
+                br.append(k)
+                kept[k] = [v]
+            elif n > 0:
+                mine = list(product(*choices))
+                for v in mine:
+                    flat += v
+                br += [k] * len(mine)
+                kept[k] = mine
+            else:
+                kept[k] = []
+            continue
+        mine: list[tuple[float, ...]] = []
+        kept[k] = mine
         for v in product(*choices):
             # drop repeats: branches that coincide at a singularity give the same joint vector
             for w in near:
@@ -209,5 +233,29 @@ def _variants_single(chain, sol: IKSolution) -> Variants:
                 mine.append(v)
     b = np.array(br, dtype=np.int64)
     q = np.frombuffer(array("d", flat), dtype=np.float64).reshape(-1, 6)
+    measures = _measure_lists(sol, br)
+    if measures is not None:
+        sin5, shoulder, elbow = measures
+        return Variants(q=q, branch=b, sin_theta5=np.array(sin5, dtype=np.float64),
+                        shoulder_m=np.array(shoulder, dtype=np.float64), elbow=np.array(elbow, dtype=np.float64),
+                        label_index=b.copy())
     return Variants(q=q, branch=b, sin_theta5=sol.sin_theta5[b],
                     shoulder_m=sol.shoulder_m[b], elbow=sol.elbow[b], label_index=sol.label_index[b])
+
+
+def _measure_lists(sol: IKSolution, br: list[int]):
+    """``(sin_theta5, shoulder_m, elbow)`` of branches ``br`` as lists, read from the compact
+    lists of a spherical single-pose answer (``(list, shape)`` pairs over the branch axes
+    (2 elbow, 2 shoulder, 2 wrist): branch ``k`` is element ``k >> 1`` of sin5's (2, 2, 1),
+    ``(k >> 1) & 1`` of elbow's (1, 2, 1), 0 of shoulder's (1, 1, 1)); the values of
+    ``sol.sin_theta5[br]`` etc. None for any other form (then the arrays are indexed). Every
+    branch in ``br`` is valid, so its label index is the branch itself."""
+    s5, el, sh = sol._sin5, sol._elbow, sol._shoulder
+    if (sol._label_index is not None or sol._branch_shape != (2, 2, 2) or not isinstance(s5, tuple)
+            or not isinstance(el, tuple) or not isinstance(sh, tuple) or s5[1] != (2, 2, 1)
+            or el[1] != (1, 2, 1) or sh[1] != (1, 1, 1)):
+        return None
+    s5l, ell, shv = s5[0], el[0], sh[0]
+    if not isinstance(shv, (list, tuple)):
+        shv = [shv]
+    return [s5l[k >> 1] for k in br], [shv[0]] * len(br), [ell[(k >> 1) & 1] for k in br]

@@ -23,7 +23,9 @@ import kinematics
 from conftest import SOLVABLE, SPHERICAL, load
 from kinematics.errors import KinematicsError
 from kinematics.tolerances import LIMIT_TOL_RAD
+from kinematics.solvers.spherical import ik_constants
 from test_single_paths import poses
+from test_singularities import q_with_dh, regular_q
 
 MEASURES = ("sin_theta5", "elbow", "shoulder_m", "wrist_singular", "shoulder_singular", "label_index")
 
@@ -71,7 +73,13 @@ def limit_poses(robot, seed):
 
 
 def cases(robot, n, seed):
-    return poses(robot, n, seed) + limit_poses(robot, seed + 1)
+    """:func:`poses`, :func:`limit_poses`, and the arm stretched (theta3 + phi = 0: the two
+    elbows coincide, repeats for the variants to drop) and 1e-13 rad off it."""
+    out = poses(robot, n, seed) + limit_poses(robot, seed + 1)
+    for eps in (0.0, 1e-13, -1e-13):
+        stretched = q_with_dh(robot, regular_q(robot), 2, -ik_constants(robot.chain).phi + eps)
+        out += [(robot.chain, kinematics.fk(robot, stretched), None), (robot.chain, kinematics.fk(robot, stretched), stretched)]
+    return out
 
 
 @pytest.mark.parametrize("name", SPHERICAL)
@@ -144,3 +152,12 @@ def test_errors_are_the_old_errors(name, check):
         with pytest.raises(KinematicsError) as new:
             kinematics.ik(robot, T, q_ref=q_ref, check=check)
         assert str(new.value) == str(old.value)
+
+
+def test_the_cases_reach_the_repeat_test():
+    """The exactly stretched arm gives repeats to drop: fewer variants than 1e-13 rad off it
+    (abb_irb1200: 6 against 12), so the variants tests above cover the repeat test."""
+    robot = load("abb_irb1200")
+    counts = [len(ref.variants_one(chain, ref.ik_one(chain, T, q_ref=q_ref, check=True)))
+              for chain, T, q_ref in cases(robot, 0, 3)[-6:]]
+    assert counts[0] < counts[2]
