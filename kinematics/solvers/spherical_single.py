@@ -76,26 +76,9 @@ def ik_single(C, JM, T, ref1: float, ref4: float):
     two_a2L = 2.0 * a2 * L
     a2L2 = a2 * a2 + L * L
     inv_L = 1.0 / L
-    m0, m1, m2, m3, m4, m5 = JM.mappers
-    coupled = bool(JM.couple)
     reach_max, reach_min = C.reach_max, C.reach_min
     atan2, sqrt = _atan2, _sqrt
-    # flipped wrist from the mapped noflip values when the joint is not shifted by 2*pi
-    # (limit kinds 0/1): theta4/6 + pi -> q -+ pi; theta5 -> -q when its offset is 0
-    kind = JM.kind
-    flip4 = kind[3] <= 1
-    flip6 = kind[5] <= 1
-    flip5 = kind[4] <= 1 and JM.offset_list[4] == 0.0
-    lo4, hi4, lo5, hi5, lo6, hi6 = JM.lo_list[3], JM.hi_list[3], JM.lo_list[4], JM.hi_list[4], JM.lo_list[5], JM.hi_list[5]
-    all4, all5, all6 = kind[3] == 0, kind[4] == 0, kind[5] == 0
-    # "simple" joints (zero offset, limits of kind 0/1) map an atan2 value t in [-pi, pi] as
-    # q = sign * t with -pi -> +pi, inline instead of through the mapper call. The four inline
-    # blocks below repeat on purpose: a call costs ~7% of the whole solve (callgrind).
-    offs, signs = JM.offset_list, JM.sign_list
-    simple2, simple4, simple5, simple6 = (offs[j] == 0.0 and kind[j] <= 1 and not (coupled and j == 1)
-                                          for j in (1, 3, 4, 5))
-    sg2, sg4, sg5, sg6 = signs[1], signs[3], signs[4], signs[5]
-    lo2, hi2, all2 = JM.lo_list[1], JM.hi_list[1], kind[1] == 0
+    joint1, branch = _fast_branch_fns(JM)   # the controller joints, this chain's code (_fast_branch_code)
     Y = sa1 * (wz - C.b1)
     q_out = [math.nan] * 48     # flat (8, 6), row k = branch k
     valid = [False] * 8
@@ -132,7 +115,7 @@ def ik_single(C, JM, T, ref1: float, ref4: float):
         vx_x, vy_x, vz_x = C1 * x0 + S1 * x1, C1 * x1 - S1 * x0, sa1 * x2
         vx_z, vy_z, vz_z = C1 * z0 + S1 * z1, C1 * z1 - S1 * z0, sa1 * z2
         M21, M23 = k3 * vy_x, k3 * vy_z
-        qa1, in1 = m0(t1)
+        qa1, in1 = joint1(t1)
         for ei in (0, 1):
             es = up if ei == 0 else -up
             sg = es * sg_abs
@@ -172,59 +155,13 @@ def ik_single(C, JM, T, ref1: float, ref4: float):
             sin5[ai] = S5
             wsing[ai] = ws
             # --- controller joints
-            if coupled:
-                qa2, in2, qa3, in3 = _coupled_arm(JM, qa1, t2, t3)
-            else:
-                if simple2:
-                    qa2 = sg2 * t2
-                    if qa2 <= -PI:
-                        qa2 += TWO_PI
-                    in2 = all2 or lo2 <= qa2 <= hi2
-                else:
-                    qa2, in2 = m1(t2)
-                qa3, in3 = m2(t3)
-            if simple4:
-                qa4 = sg4 * t4
-                if qa4 <= -PI:
-                    qa4 += TWO_PI
-                in4 = all4 or lo4 <= qa4 <= hi4
-            else:
-                qa4, in4 = m3(t4)
-            if simple5:
-                qa5 = sg5 * t5
-                if qa5 <= -PI:
-                    qa5 += TWO_PI
-                in5 = all5 or lo5 <= qa5 <= hi5
-            else:
-                qa5, in5 = m4(t5)
-            if simple6:
-                qa6 = sg6 * t6
-                if qa6 <= -PI:
-                    qa6 += TWO_PI
-                in6 = all6 or lo6 <= qa6 <= hi6
-            else:
-                qa6, in6 = m5(t6)
-            if flip4:
-                qb4 = qa4 - PI if qa4 > 0.0 else qa4 + PI
-                jn4 = all4 or lo4 <= qb4 <= hi4
-            else:
-                qb4, jn4 = m3(t4 + PI)
-            if flip5:
-                qb5 = -qa5 if qa5 != PI else PI
-                jn5 = all5 or lo5 <= qb5 <= hi5
-            else:
-                qb5, jn5 = m4(-t5)
-            if flip6:
-                qb6 = qa6 - PI if qa6 > 0.0 else qa6 + PI
-                jn6 = all6 or lo6 <= qb6 <= hi6
-            else:
-                qb6, jn6 = m5(t6 + PI)
-            arm_in = in1 and in2 and in3
+            qa2, qa3, in23, qa4, qa5, qa6, in_a, qb4, qb5, qb6, in_b = branch(qa1, t2, t3, t4, t5, t6)
+            arm_in = in1 and in23
             k = 4 * ei + 2 * si
             q_out[6 * k:6 * k + 12] = (qa1, qa2, qa3, qa4, qa5, qa6, qa1, qa2, qa3, qb4, qb5, qb6)
             valid[k] = valid[k + 1] = True
-            within[k] = arm_in and in4 and in5 and in6
-            within[k + 1] = arm_in and jn4 and jn5 and jn6
+            within[k] = arm_in and in_a
+            within[k + 1] = arm_in and in_b
     deficit = inside_max if has_shoulder else abs(e) - _sqrt(rho2)
     return q_out, valid, within, sin5, elbow, u_abs, wsing, ssing, beyond_min, deficit
 
@@ -287,6 +224,170 @@ def _bounds(JM, phi: float):
     off4, sg4 = offs[4], signs[4]
     b5 = (-wr_b[1][1] - 2.0 * sg4 * off4, -wr_b[1][0] - 2.0 * sg4 * off4)
     return arm_b, wr_b, b5
+
+
+def _lit(v: float) -> str:
+    """A float as a source literal that reads back as the same float (negatives parenthesised)."""
+    r = repr(float(v))
+    return f"({r})" if r.startswith("-") else r
+
+
+def _map_lines(JM, j: int, src: str, q: str, ok: str, bnd, pre: list[str] | None = None) -> list[str]:
+    """Source lines that map the D-H angle ``src`` of joint ``j`` to the controller joint ``q``
+    and its in-limits flag ``ok``: ``arm_joint`` / the wrist loop of :func:`ik_single_batched`
+    written out for one joint (its offset, coupling terms ``pre``, sign, :func:`_wrap` on the
+    range ``bnd`` (None: the general formula) and :func:`_limit` of its kind), the same operations
+    in the same order."""
+    off, sg, kind = JM.offset_list[j], JM.sign_list[j], JM.kind[j]
+    lo, hi = _lit(JM.lo_list[j]), _lit(JM.hi_list[j])
+    out = [f"d = {src} - {_lit(off)}" if off else f"d = {src}"]
+    out += pre or []
+    if sg < 0:
+        out.append("d = -d")
+    if bnd is not None and -3.0 * PI < bnd[0] and bnd[1] <= 3.0 * PI:
+        if bnd[1] > PI:
+            out.append("if d > PI: d = d - TWO_PI")
+        if bnd[0] <= -PI:
+            out.append("if d <= -PI: d = d + TWO_PI")
+        out.append(f"{q} = d")
+    else:
+        out.append(f"{q} = d - TWO_PI * ceil((d - PI) * {_lit(1.0 / TWO_PI)})")
+    out += _limit_lines(kind, q, ok, lo, hi)
+    return out
+
+
+def _limit_lines(kind: int, q: str, ok: str, lo: str, hi: str) -> list[str]:
+    """:func:`_limit` of ``q`` in place, its flag into ``ok``, as source lines."""
+    if kind == 0:
+        return [f"{ok} = True"]
+    if kind == 1:
+        return [f"{ok} = {lo} <= {q} <= {hi}"]
+    if kind == 2:
+        return [f"if {q} > {hi}: {q} = {q} - TWO_PI",
+                f"elif {q} < {lo}: {q} = {q} + TWO_PI",
+                f"{ok} = {lo} <= {q} <= {hi}"]
+    return [f"{q}, {ok} = _limit({q}, 3, {lo}, {hi})"]
+
+
+def _branch_code(JM, phi: float) -> str:
+    """The source of ``joint1(t1) -> (q1, in1)`` and ``branch(q1, t2, t3, t4, t5, t6) -> (q2,
+    q3, in23, qa4, qa5, qa6, in_a, qb4, qb5, qb6, in_b)``: the controller joints of one arm
+    branch and its two wrists (noflip a, flip b) as :func:`ik_single_batched` maps them, for
+    the joint map ``JM``, with each joint's constants as literals and its branches chosen."""
+    arm_b, wr_b, b5 = _bounds(JM, phi)
+    ind = "    "
+    src = ["def joint1(t1):"]
+    src += [ind + ln for ln in _map_lines(JM, 0, "t1", "q1", "in1", arm_b[0])]
+    src += [ind + "return q1, in1", "", "", "def branch(q1, t2, t3, t4, t5, t6):"]
+    for j, t in ((1, "t2"), (2, "t3")):
+        pre = [f"d = d - {_lit(f)} * q{i + 1}" for (jj, i, f) in JM.couple if jj == j]
+        src += [ind + ln for ln in _map_lines(JM, j, t, f"q{j + 1}", f"in{j + 1}", arm_b[j], pre)]
+    for jw, t in ((3, "t4"), (4, "t5"), (5, "t6")):
+        n = jw + 1
+        kind = JM.kind[jw]
+        lo, hi = _lit(JM.lo_list[jw]), _lit(JM.hi_list[jw])
+        src += [ind + ln for ln in _map_lines(JM, jw, t, f"qa{n}", f"ina{n}", wr_b[jw - 3])]
+        if jw == 4:   # the flipped theta5 from the noflip one's d, as the loop
+            off, sgn = JM.offset_list[jw], JM.sign_list[jw]
+            src.append(ind + (f"d = -d - {_lit(2.0 * sgn * off)}" if off else "d = -d"))
+            if -3.0 * PI < b5[0] and b5[1] <= 3.0 * PI:
+                if b5[1] > PI:
+                    src.append(ind + "if d > PI: d = d - TWO_PI")
+                if b5[0] <= -PI:
+                    src.append(ind + "if d <= -PI: d = d + TWO_PI")
+                src.append(ind + f"qb{n} = d")
+            else:
+                src.append(ind + f"qb{n} = d - TWO_PI * ceil((d - PI) * {_lit(1.0 / TWO_PI)})")
+        elif kind <= 1:
+            src.append(ind + f"qb{n} = qa{n} - PI if qa{n} > 0.0 else qa{n} + PI")
+        else:
+            src.append(ind + f"w = qa{n} + PI")
+            src.append(ind + f"qb{n} = w - TWO_PI * ceil((w - PI) * {_lit(1.0 / TWO_PI)})")
+        src += [ind + ln for ln in _limit_lines(kind, f"qb{n}", f"inb{n}", lo, hi)]
+    src.append(ind + "return (q2, q3, in2 and in3, qa4, qa5, qa6, ina4 and ina5 and ina6, qb4, qb5, qb6, "
+               "inb4 and inb5 and inb6)")
+    return "\n".join(src) + "\n"
+
+
+@lru_cache(maxsize=128)
+def _branch_fns(JM, phi: float):
+    """``(joint1, branch)`` of :func:`_branch_code`, compiled once per joint map."""
+    env = {"PI": PI, "TWO_PI": TWO_PI, "ceil": math.ceil, "_limit": _limit}
+    exec(compile(_branch_code(JM, phi), "<spherical joint map>", "exec"), env)
+    return env["joint1"], env["branch"]
+
+
+def _mapper_lines(JM, j: int, src: str, q: str, ok: str) -> list[str]:
+    """``JM.mappers[j]`` (:func:`kinematics.joint_map.make_mapper`) of the value ``src`` into
+    ``q`` and ``ok``, written out: ``(d - off) * sg``, the wrapping loops, the limit of its kind."""
+    off, sg, kind = JM.offset_list[j], JM.sign_list[j], JM.kind[j]
+    lo, hi = _lit(JM.lo_list[j]), _lit(JM.hi_list[j])
+    out = [f"d = ({src} - {_lit(off)}) * {_lit(sg)}",
+           "while d > PI: d -= TWO_PI",
+           "while d <= -PI: d += TWO_PI"]
+    if kind == 0:
+        out.append(f"{ok} = True")
+    elif kind == 1:
+        out.append(f"{ok} = {lo} <= d <= {hi}")
+    elif kind == 2:
+        out += [f"if d > {hi}: d -= TWO_PI", f"elif d < {lo}: d += TWO_PI", f"{ok} = {lo} <= d <= {hi}"]
+    else:
+        out.append(f"d, {ok} = wrap_and_limit(d, 3, {lo}, {hi})")
+    out.append(f"{q} = d")
+    return out
+
+
+def _fast_branch_code(JM) -> str:
+    """The source of ``joint1(t1) -> (q1, in1)`` and ``branch(q1, t2, t3, t4, t5, t6) -> (q2,
+    q3, in23, qa4, qa5, qa6, in_a, qb4, qb5, qb6, in_b)`` for :func:`ik_single`: its controller
+    joints of one arm branch and both wrists, its choices per joint (the inline "simple" map,
+    the mapper, :func:`_coupled_arm`, the flipped wrist derived from the noflip values) made
+    once for ``JM`` and written out, the same operations."""
+    ind = "    "
+    kind, offs, signs, lo_l, hi_l = JM.kind, JM.offset_list, JM.sign_list, JM.lo_list, JM.hi_list
+    coupled = bool(JM.couple)
+
+    def simple(j):
+        return offs[j] == 0.0 and kind[j] <= 1 and not (coupled and j == 1)
+
+    def inline(j, src, q, ok):   # q = sign * t with -pi -> +pi, the limit check of kind 0/1
+        test = "True" if kind[j] == 0 else f"{_lit(lo_l[j])} <= {q} <= {_lit(hi_l[j])}"
+        return [f"{q} = {_lit(signs[j])} * {src}", f"if {q} <= -PI: {q} += TWO_PI", f"{ok} = {test}"]
+
+    src = ["def joint1(t1):"] + [ind + ln for ln in _mapper_lines(JM, 0, "t1", "q1", "in1")]
+    src += [ind + "return q1, in1", "", "", "def branch(q1, t2, t3, t4, t5, t6):"]
+    if coupled:
+        src.append(ind + "q2, in2, q3, in3 = _coupled_arm(JM, q1, t2, t3)")
+    else:
+        src += [ind + ln for ln in (inline(1, "t2", "q2", "in2") if simple(1) else _mapper_lines(JM, 1, "t2", "q2", "in2"))]
+        src += [ind + ln for ln in _mapper_lines(JM, 2, "t3", "q3", "in3")]
+    for j, t in ((3, "t4"), (4, "t5"), (5, "t6")):
+        n = j + 1
+        src += [ind + ln for ln in (inline(j, t, f"qa{n}", f"ina{n}") if simple(j)
+                                    else _mapper_lines(JM, j, t, f"qa{n}", f"ina{n}"))]
+    test = {j: ("True" if kind[j] == 0 else f"{_lit(lo_l[j])} <= qb{j + 1} <= {_lit(hi_l[j])}") for j in (3, 4, 5)}
+    for j, t in ((3, "t4"), (5, "t6")):   # theta4/6 + pi -> q -+ pi when not shifted by 2 pi (kinds 0/1)
+        n = j + 1
+        if kind[j] <= 1:
+            src += [ind + f"qb{n} = qa{n} - PI if qa{n} > 0.0 else qa{n} + PI", ind + f"inb{n} = {test[j]}"]
+        else:
+            src += [ind + ln for ln in _mapper_lines(JM, j, f"({t} + PI)", f"qb{n}", f"inb{n}")]
+        if j == 3:   # theta5 -> -q when its offset is 0
+            if kind[4] <= 1 and offs[4] == 0.0:
+                src += [ind + "qb5 = -qa5 if qa5 != PI else PI", ind + f"inb5 = {test[4]}"]
+            else:
+                src += [ind + ln for ln in _mapper_lines(JM, 4, "(-t5)", "qb5", "inb5")]
+    src.append(ind + "return (q2, q3, in2 and in3, qa4, qa5, qa6, ina4 and ina5 and ina6, qb4, qb5, qb6, "
+               "inb4 and inb5 and inb6)")
+    return "\n".join(src) + "\n"
+
+
+@lru_cache(maxsize=128)
+def _fast_branch_fns(JM):
+    """``(joint1, branch)`` of :func:`_fast_branch_code`, compiled once per joint map."""
+    env = {"PI": PI, "TWO_PI": TWO_PI, "JM": JM, "_coupled_arm": _coupled_arm, "wrap_and_limit": wrap_and_limit}
+    exec(compile(_fast_branch_code(JM), "<spherical joint map, ik_single>", "exec"), env)
+    return env["joint1"], env["branch"]
 
 
 def frame_prime(C, rx, ry, rz, pp):
@@ -374,24 +475,7 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     nsa3 = -sa3
     ns45 = -s4 * s5
     s45 = s4 * s5
-    kind, offs, signs, lo_l, hi_l = JM.kind, JM.offset_list, JM.sign_list, JM.lo_list, JM.hi_list
-    couple = JM.couple
-    arm_b, wr_b, b5 = _bounds(JM, phi)
-    wrist_simple = all(offs[j] == 0.0 and kind[j] <= 1 for j in (3, 4, 5))
-    neg4, neg5, neg6 = signs[3] < 0, signs[4] < 0, signs[5] < 0
-    all4, all5, all6 = kind[3] == 0, kind[4] == 0, kind[5] == 0
-    lo4, lo5, lo6, hi4, hi5, hi6 = lo_l[3], lo_l[4], lo_l[5], hi_l[3], hi_l[4], hi_l[5]
-
-    def arm_joint(j, t, qs):
-        d = t - offs[j] if offs[j] else t
-        for (jj, i, f) in couple:
-            if jj == j:
-                d = d - f * qs[i]
-        if signs[j] < 0:
-            d = -d
-        bnd = arm_b[j]
-        q = _wrap(d, bnd[0], bnd[1]) if bnd is not None else d - TWO_PI * math.ceil((d - PI) * (1.0 / TWO_PI))
-        return _limit(q, kind[j], lo_l[j], hi_l[j])
+    joint1, branch = _branch_fns(JM, phi)   # the controller joints, this chain's code (_branch_code)
 
     Y = sa1 * (wz - C.b1)
     q_out = [math.nan] * 48
@@ -423,7 +507,8 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
         v1x_x, v1y_x, v2y_x = C1 * x0 + S1 * x1, C1 * x1 - S1 * x0, sa1 * x2
         v1x_z, v1y_z, v2y_z = C1 * z0 + S1 * z1, C1 * z1 - S1 * z0, sa1 * z2
         M21, M23 = k3 * v1y_x, k3 * v1y_z
-        q1, in1 = arm_joint(0, t1, (None, None, None))
+        q1, in1 = joint1(t1)
+        arm1 = ok and in1
         for ei in (0, 1):
             es = up if ei == 0 else -up
             sg = es * sg_abs
@@ -463,52 +548,13 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
             sin5[ai] = S5 if ok else math.nan
             wsing[ai] = ws
             # --- controller joints (spherical._solve_chunk's loops)
-            q2, in2 = arm_joint(1, t2, (q1, None, None))
-            q3, in3 = arm_joint(2, t3, (q1, q2, None))
-            if wrist_simple:   # zero offsets, limits of kind 0/1: _wrap and _limit inline, the same arithmetic
-                d = -t4 if neg4 else t4
-                qa4 = d + TWO_PI if d <= -PI else d
-                qb4 = qa4 - PI if qa4 > 0.0 else qa4 + PI
-                d = -t5 if neg5 else t5
-                qa5 = d + TWO_PI if d <= -PI else d
-                d = -d
-                qb5 = d + TWO_PI if d <= -PI else d
-                d = -t6 if neg6 else t6
-                qa6 = d + TWO_PI if d <= -PI else d
-                qb6 = qa6 - PI if qa6 > 0.0 else qa6 + PI
-                k = 4 * ei + 2 * si
-                arm_in = ok and in1 and in2 and in3
-                within[k] = arm_in and (all4 or lo4 <= qa4 <= hi4) and (all5 or lo5 <= qa5 <= hi5) and (all6 or lo6 <= qa6 <= hi6)
-                within[k + 1] = arm_in and (all4 or lo4 <= qb4 <= hi4) and (all5 or lo5 <= qb5 <= hi5) and (all6 or lo6 <= qb6 <= hi6)
-                if ok:
-                    q_out[6 * k:6 * k + 12] = (q1, q2, q3, qa4, qa5, qa6, q1, q2, q3, qb4, qb5, qb6)
-                    valid[k] = valid[k + 1] = True
-                continue
-            wa: list = []
-            wb: list = []
-            for jw, t in ((3, t4), (4, t5), (5, t6)):
-                off, sgn = offs[jw], signs[jw]
-                d = t - off if off else t
-                if sgn < 0:
-                    d = -d
-                lo_b, hi_b = wr_b[jw - 3]
-                qa, ina = _limit(_wrap(d, lo_b, hi_b), kind[jw], lo_l[jw], hi_l[jw])
-                if jw == 4:
-                    d = -d - (2.0 * sgn * off) if off else -d
-                    qb, inb = _limit(_wrap(d, b5[0], b5[1]), kind[jw], lo_l[jw], hi_l[jw])
-                elif kind[jw] <= 1:
-                    qb, inb = _limit(qa - PI if qa > 0.0 else qa + PI, kind[jw], lo_l[jw], hi_l[jw])
-                else:
-                    w = qa + PI
-                    qb, inb = _limit(w - TWO_PI * math.ceil((w - PI) * (1.0 / TWO_PI)), kind[jw], lo_l[jw], hi_l[jw])
-                wa += (qa, ina)
-                wb += (qb, inb)
+            q2, q3, in23, qa4, qa5, qa6, in_a, qb4, qb5, qb6, in_b = branch(q1, t2, t3, t4, t5, t6)
             k = 4 * ei + 2 * si
-            arm_in = ok and in1 and in2 and in3
-            within[k] = arm_in and wa[1] and wa[3] and wa[5]
-            within[k + 1] = arm_in and wb[1] and wb[3] and wb[5]
+            arm_in = arm1 and in23
+            within[k] = arm_in and in_a
+            within[k + 1] = arm_in and in_b
             if ok:
-                q_out[6 * k:6 * k + 12] = (q1, q2, q3, wa[0], wa[2], wa[4], q1, q2, q3, wb[0], wb[2], wb[4])
+                q_out[6 * k:6 * k + 12] = (q1, q2, q3, qa4, qa5, qa6, q1, q2, q3, qb4, qb5, qb6)
                 valid[k] = valid[k + 1] = True
     excess = min(beyond_l)
     deficit = max(inside_l) if has_shoulder else abs(e) - _sqrt(rho2)
