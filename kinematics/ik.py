@@ -20,7 +20,6 @@ import numpy as np
 from .chain import Chain
 from .fk import chain_of
 from .fk import fk_check as _fk_check
-from .fk import fk_check_single as _fk_check_single
 from .solution import IKSolution, pose_status, solution_error
 from .errors import ChainError
 from .solvers import REGISTRY, Solver
@@ -72,11 +71,13 @@ def ik(robot, T_base_tcp, *, q_ref=None, check: bool = False, workers: int = 1) 
         if not check:
             return solver.solve_one(chain, T_base_tcp, q_ref)
         # with the check, one pose has always had the batched solver's result: a solver whose
-        # scalar path reproduces it exactly (solve_one_batched) gives it without numpy
-        one = getattr(solver, "solve_one_batched", None)
+        # scalar path reproduces it exactly (solve_one_checked, with the scalar FK guard's
+        # flags) gives it without numpy
+        one = getattr(solver, "solve_one_checked", None)
         if one is not None and (q_ref is None or np.shape(q_ref) == (6,)):
-            sol = one(chain, T_base_tcp, q_ref)
-            _invalidate_misses_single(chain, sol, T_base_tcp)
+            sol, ok = one(chain, T_base_tcp, q_ref)
+            if not all(ok):
+                _invalidate_misses_single(sol, ok)
             return sol
     sol = solver.solve(chain, T_base_tcp, q_ref, workers=workers)
     if check:
@@ -127,13 +128,9 @@ def no_solver_reason(robot) -> str | None:
             f"forward kinematics, the URDF and the pinocchio model work for it, IK and planning do not")
 
 
-def _invalidate_misses_single(chain: Chain, sol: IKSolution, T: np.ndarray) -> None:
-    """:func:`_invalidate_misses` for one pose (batch shape ()), by the scalar FK
-    (:func:`kinematics.fk.fk_check_single`); ``T`` the validated (4, 4) target."""
-    valid = sol.valid.tolist()
-    ok = _fk_check_single(chain, sol.q.reshape(-1).tolist(), valid, T.tolist())
-    if all(ok):
-        return
+def _invalidate_misses_single(sol: IKSolution, ok: list[bool]) -> None:
+    """:func:`_invalidate_misses` for one pose (batch shape ()): ``ok`` the flags of the scalar
+    FK guard (:func:`kinematics.fk.fk_check_single`) of its branches."""
     miss = sol.valid & ~np.array(ok)   # never, unless a solver is wrong (as the batched guard)
     sol.valid = sol.valid & ~miss
     sol.within_limits = sol.within_limits & ~miss

@@ -111,6 +111,13 @@ def check_pose_single(T, name: str, tol: float) -> str | None:
     if last != [0.0, 0.0, 0.0, 1.0]:
         return f"{name}: last row is {last}, expected [0, 0, 0, 1]"
     det = (a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1 + (a0 * b1 - a1 * b0) * c2
+    n_a, n_b, n_c = a0 * a0 + a1 * a1 + a2 * a2 - 1.0, b0 * b0 + b1 * b1 + b2 * b2 - 1.0, c0 * c0 + c1 * c1 + c2 * c2 - 1.0
+    d_ab, d_ac, d_bc = a0 * b0 + a1 * b1 + a2 * b2, a0 * c0 + a1 * c1 + a2 * c2, b0 * c0 + b1 * c1 + b2 * c2
+    # max(|x|) <= tol is -tol <= x <= tol for each (finite) x: the usual case without the abs and max calls
+    ntol = -tol
+    if (ntol <= n_a <= tol and ntol <= n_b <= tol and ntol <= n_c <= tol and ntol <= d_ab <= tol
+            and ntol <= d_ac <= tol and ntol <= d_bc <= tol and ntol <= det - 1.0 <= tol):
+        return None
     err = max(abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0), abs(b0 * b0 + b1 * b1 + b2 * b2 - 1.0),
               abs(c0 * c0 + c1 * c1 + c2 * c2 - 1.0), abs(a0 * b0 + a1 * b1 + a2 * b2),
               abs(a0 * c0 + a1 * c1 + a2 * c2), abs(b0 * c0 + b1 * c1 + b2 * c2), abs(det - 1.0))

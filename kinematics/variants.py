@@ -157,16 +157,25 @@ def _limit_lists(chain) -> tuple[list[float], list[float]]:
     return (chain.lower - LIMIT_TOL_RAD).tolist(), (chain.upper + LIMIT_TOL_RAD).tolist()
 
 
+@lru_cache(maxsize=128)
+def _joint_spec(chain) -> tuple[tuple[float, float, bool], ...]:
+    """Per joint ``(lo, hi, narrow)``: :func:`_limit_lists`' bounds, and whether they are less
+    than ``2 pi - 1e-6`` apart. Then for ``lo <= q <= hi`` the quotients ``(lo - q) / 2 pi`` and
+    ``(hi - q) / 2 pi`` lie in (-1, 0] and [0, 1) even after rounding, so ``m_lo = m_hi = 0``:
+    the only variant is ``q + 2 pi * 0``."""
+    lo, hi = _limit_lists(chain)
+    return tuple((lj, hj, hj - lj < TWO_PI - 1e-6) for lj, hj in zip(lo, hi))
+
+
 def _variants_single(chain, sol: IKSolution) -> Variants:
     """:func:`variants` of a single-pose solution (batch shape ()) in plain floats: the same
     arithmetic as :func:`expand_variants` (``q + 2 pi (m_lo + digit)``, digits of the last joint
     fastest) and the same repeat test, without a numpy call per pair of variants. The
     singularity measures of the spherical solvers' single-pose answers are read from their lists
     (:func:`_measure_lists`), not through the expanded (8,) arrays."""
-    lo, hi = _limit_lists(chain)
-    bounds = tuple(zip(lo, hi))
-    lists = getattr(sol, "_single_lists", None)   # (q, within) of the scalar solvers: the arrays' floats
-    qf, ok = lists if lists is not None else (sol.q.reshape(-1).tolist(), sol.within_limits.tolist())
+    spec = _joint_spec(chain)
+    qf = sol.q.reshape(-1).tolist()
+    ok = sol.within_limits.tolist()
     ceil, floor = math.ceil, math.floor
     same = SAME_JOINTS_RAD
     flat: list[float] = []
@@ -184,18 +193,26 @@ def _variants_single(chain, sol: IKSolution) -> Variants:
         # those branches' variants only (1e-9: far looser than SAME_JOINTS_RAD plus round-off);
         # J4 first, where the two wrists of one arm differ by pi
         near: list[tuple[float, ...]] = []
+        q3 = qk[3]
         for kk, qb in bases:
-            for j in (3, 1, 2, 4, 5, 0):
+            d = q3 - qb[3]
+            if abs(d - TWO_PI * round(d / TWO_PI)) >= 1e-9:
+                continue
+            for j in (1, 2, 4, 5, 0):
                 d = qk[j] - qb[j]
                 if abs(d - TWO_PI * round(d / TWO_PI)) >= 1e-9:
                     break
             else:
                 near += kept[kk]
         bases.append((k, qk))
-        # per joint: the in-limit values q + 2 pi m, m from ceil((lo - q) / 2 pi) to floor((hi - q) / 2 pi)
+        # per joint: the in-limit values q + 2 pi m, m from ceil((lo - q) / 2 pi) to floor((hi - q) / 2 pi);
+        # for limits less than 2 pi apart and q inside them both are 0 (:func:`_joint_spec`)
         choices = []
         n = 1
-        for x, (lj, hj) in zip(qk, bounds):
+        for x, (lj, hj, narrow) in zip(qk, spec):
+            if narrow and lj <= x <= hj:
+                choices.append((x + 0.0,))   # x + 2 pi * 0
+                continue
             m_lo = ceil((lj - x) / TWO_PI)
             m_hi = floor((hj - x) / TWO_PI)
             if m_lo == m_hi:
@@ -232,13 +249,14 @@ def _variants_single(chain, sol: IKSolution) -> Variants:
                 br.append(k)
                 mine.append(v)
     b = np.array(br, dtype=np.int64)
-    q = np.frombuffer(array("d", flat), dtype=np.float64).reshape(-1, 6)
     measures = _measure_lists(sol, br)
-    if measures is not None:
+    if measures is not None:   # the joints and the three measures in one buffer, each a view of it
+        n = len(br)
         sin5, shoulder, elbow = measures
-        return Variants(q=q, branch=b, sin_theta5=np.array(sin5, dtype=np.float64),
-                        shoulder_m=np.array(shoulder, dtype=np.float64), elbow=np.array(elbow, dtype=np.float64),
-                        label_index=b.copy())
+        buf = np.frombuffer(array("d", flat + sin5 + shoulder + elbow), dtype=np.float64)
+        return Variants(q=buf[:6 * n].reshape(-1, 6), branch=b, sin_theta5=buf[6 * n:7 * n],
+                        shoulder_m=buf[7 * n:8 * n], elbow=buf[8 * n:], label_index=b.copy())
+    q = np.frombuffer(array("d", flat), dtype=np.float64).reshape(-1, 6)
     return Variants(q=q, branch=b, sin_theta5=sol.sin_theta5[b],
                     shoulder_m=sol.shoulder_m[b], elbow=sol.elbow[b], label_index=sol.label_index[b])
 

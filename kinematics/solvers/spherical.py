@@ -60,6 +60,7 @@ import numpy as np
 
 from ..chain import Chain
 from ..errors import ChainError, KinematicsError
+from ..fk import fk_check_single
 from ..joint_map import TWO_PI, JointMap, limit_joint, wrap_pm_pi
 from ..labels import BRANCH_LABELS
 from ..solution import IKSolution, pose_status, pose_status_single
@@ -222,22 +223,33 @@ class SphericalWrist:
     def solve_one(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> IKSolution:
         """One pose, a (4, 4) array, through the scalar twin (:mod:`.spherical_single`): the
         result of :meth:`solve` for that pose, without numpy's cost per call on small arrays."""
-        return self._one(ik_single, chain, T_base_tcp, q_ref)
+        return self._one(ik_single, chain, T_base_tcp, q_ref, False)[0]
 
     def solve_one_batched(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> IKSolution:
         """One pose, a (4, 4) array, with the batched solver's arithmetic in plain floats
         (:func:`.spherical_single.ik_single_batched`): ``solve(chain, T[None], q_ref)`` for that
-        pose exactly, at the scalar path's speed. ``kinematics.ik(..., check=True)`` of one pose."""
-        return self._one(ik_single_batched, chain, T_base_tcp, q_ref)
+        pose exactly, at the scalar path's speed."""
+        return self._one(ik_single_batched, chain, T_base_tcp, q_ref, False)[0]
 
-    def _one(self, kernel, chain: Chain, T_base_tcp: np.ndarray, q_ref) -> IKSolution:
+    def solve_one_checked(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> tuple[IKSolution, list[bool]]:
+        """:meth:`solve_one_batched` and the FK guard's flag of each branch
+        (:func:`kinematics.fk.fk_check_single`, True where the branch reaches the pose or does
+        not exist), computed on the solver's own lists of floats (the values of the solution's
+        arrays): ``kinematics.ik(..., check=True)`` of one pose, which invalidates the misses."""
+        return self._one(ik_single_batched, chain, T_base_tcp, q_ref, True)   # type: ignore[return-value]
+
+    def _one(self, kernel, chain: Chain, T_base_tcp: np.ndarray, q_ref, check: bool):
         C, JM = _constants(chain)
         Tl = T_base_tcp.tolist()
         defect = check_pose_single(Tl, "T_base_tcp", ORTHONORMAL_TOL)
         if defect is not None:
             raise KinematicsError(defect)
-        ref1, ref4 = single_refs(chain, JM, q_ref, (0, 3))
+        if q_ref is None:   # single_refs' default, the D-H offsets
+            ref1, ref4 = JM.offset_list[0], JM.offset_list[3]
+        else:
+            ref1, ref4 = single_refs(chain, JM, q_ref, (0, 3))
         q, valid, within, sin5, elbow, shoulder, wsing, ssing, excess, deficit = kernel(C, JM, Tl, ref1, ref4)
+        ok = fk_check_single(chain, q, valid, Tl) if check else None
         status = pose_status_single(valid, within, deficit)
         # the singularity measures stay lists until asked for (IKSolution._expand)
         buf = bytearray(384)
@@ -246,7 +258,7 @@ class SphericalWrist:
         return IKSolution(chain=chain, shape=(), q=np.frombuffer(buf).reshape(8, 6), valid=flags[0], within=flags[1],
                           status=np.int64(status), excess=np.float64(excess), deficit=np.float64(deficit),
                           sin5=(sin5, (2, 2, 1)), elbow=(elbow, (1, 2, 1)), shoulder=(shoulder, (1, 1, 1)),
-                          wsing=(wsing, (2, 2, 1)), ssing=(ssing, (1, 1, 1)))
+                          wsing=(wsing, (2, 2, 1)), ssing=(ssing, (1, 1, 1))), ok
 
 
 def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:

@@ -161,3 +161,28 @@ def test_the_cases_reach_the_repeat_test():
     counts = [len(ref.variants_one(chain, ref.ik_one(chain, T, q_ref=q_ref, check=True)))
               for chain, T, q_ref in cases(robot, 0, 3)[-6:]]
     assert counts[0] < counts[2]
+
+
+@pytest.mark.parametrize("name", ["kuka_kr6_r700_sixx", "lai6r"])
+def test_a_miss_is_invalidated_as_before(name):
+    """A branch moved off its pose by 1e-6 rad: the new invalidation (from the guard's flags)
+    and the old one (which ran the guard itself) give the same solution."""
+    from kinematics.fk import fk_check_single
+    from kinematics.ik import _invalidate_misses_single
+    robot = load(name)
+    T = kinematics.fk(robot, np.full(6, 0.4))
+    for k in range(8):
+        old = ref.ik_one(robot, T)
+        if not old.valid[k]:
+            continue
+        q = old.q.copy()
+        q[k, 4] += 1e-6
+        old.q = q
+        new = ref.ik_one(robot, T)
+        new.q = q.copy()
+        ok = fk_check_single(robot.chain, new.q.reshape(-1).tolist(), new.valid.tolist(), T.tolist())
+        assert not ok[k]
+        _invalidate_misses_single(new, ok)
+        ref._invalidate_misses_single(robot.chain, old, T)
+        assert_identical(new, old)
+        assert not new.valid[k]
