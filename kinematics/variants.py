@@ -12,6 +12,7 @@ import math
 from array import array
 from dataclasses import dataclass, field
 from functools import lru_cache
+from itertools import chain as chain_from
 from itertools import product
 
 import numpy as np
@@ -157,31 +158,68 @@ def _limit_lists(chain) -> tuple[list[float], list[float]]:
     return (chain.lower - LIMIT_TOL_RAD).tolist(), (chain.upper + LIMIT_TOL_RAD).tolist()
 
 
-@lru_cache(maxsize=128)
-def _joint_spec(chain) -> tuple[tuple[float, float, bool], ...]:
-    """Per joint ``(lo, hi, narrow)``: :func:`_limit_lists`' bounds, and whether they are less
-    than ``2 pi - 1e-6`` apart. Then for ``lo <= q <= hi`` the quotients ``(lo - q) / 2 pi`` and
-    ``(hi - q) / 2 pi`` lie in (-1, 0] and [0, 1) even after rounding, so ``m_lo = m_hi = 0``:
-    the only variant is ``q + 2 pi * 0``."""
+def _lit(v: float) -> str:
+    r = repr(float(v))
+    return f"({r})" if r.startswith("-") else r
+
+
+#: :func:`_expand_code`'s margin below one turn: far above the rounding of its quotients.
+_ONE_TURN = TWO_PI - 1e-6
+
+
+def _expand_code(chain) -> str:
+    """The source of ``expand(q0, ..., q5) -> list of 6-tuples``: the 2*pi variants of one
+    joint vector inside :func:`_limit_lists`' bounds in :func:`expand_variants`' order (the last
+    joint fastest), the chain's bounds as literals. Per joint the values ``q + 2 pi m`` for
+    ``m`` from ``ceil((lo - q) / 2 pi)`` to ``floor((hi - q) / 2 pi)``. For ``q`` in [lo, hi]
+    within ``W = 2 pi - 1e-6`` of both bounds (``max(lo, hi - W) <= q <= min(hi, lo + W)``: for
+    limits less than W apart, all of them; for +-180 deg, all but 1e-6 at each end) the
+    quotients lie in (-1, 0] and [0, 1) even after rounding, so ``m = 0``: the one value is
+    ``q + 2 pi * 0``, without the quotients."""
     lo, hi = _limit_lists(chain)
-    return tuple((lj, hj, hj - lj < TWO_PI - 1e-6) for lj, hj in zip(lo, hi))
+    src = ["def expand(q0, q1, q2, q3, q4, q5):", "    multi = False"]
+    for j in range(6):
+        L, H = _lit(lo[j]), _lit(hi[j])
+        general = [f"m_lo = ceil(({L} - q{j}) / {_lit(TWO_PI)})",
+                   f"m_hi = floor(({H} - q{j}) / {_lit(TWO_PI)})",
+                   "if m_lo == m_hi:",
+                   f"    c{j} = (q{j} + {_lit(TWO_PI)} * m_lo,)",
+                   "else:",
+                   f"    c{j} = [q{j} + {_lit(TWO_PI)} * m for m in range(m_lo, m_hi + 1)]",
+                   "    multi = True"]
+        a, b = max(lo[j], hi[j] - _ONE_TURN), min(hi[j], lo[j] + _ONE_TURN)
+        if a <= b:
+            src += [f"    if {_lit(a)} <= q{j} <= {_lit(b)}:", f"        c{j} = (q{j} + 0.0,)", "    else:"]
+            src += ["        " + ln for ln in general]
+        else:
+            src += ["    " + ln for ln in general]
+    src += ["    if multi:", "        return list(product(c0, c1, c2, c3, c4, c5))",
+            "    return [(c0[0], c1[0], c2[0], c3[0], c4[0], c5[0])]"]
+    return "\n".join(src) + "\n"
+
+
+@lru_cache(maxsize=128)
+def _expand_fn(chain):
+    """:func:`_expand_code` of ``chain``, compiled once per chain."""
+    env = {"ceil": math.ceil, "floor": math.floor, "product": product}
+    exec(compile(_expand_code(chain), f"<variants {chain.name}>", "exec"), env)
+    return env["expand"]
 
 
 def _variants_single(chain, sol: IKSolution) -> Variants:
     """:func:`variants` of a single-pose solution (batch shape ()) in plain floats: the same
     arithmetic as :func:`expand_variants` (``q + 2 pi (m_lo + digit)``, digits of the last joint
-    fastest) and the same repeat test, without a numpy call per pair of variants. The
-    singularity measures of the spherical solvers' single-pose answers are read from their lists
-    (:func:`_measure_lists`), not through the expanded (8,) arrays."""
-    spec = _joint_spec(chain)
+    fastest; per branch :func:`_expand_code`) and the same repeat test, without a numpy call per
+    pair of variants. The singularity measures of the spherical solvers' single-pose answers are
+    read from their lists (:func:`_measure_lists`), not through the expanded (8,) arrays."""
+    expand = _expand_fn(chain)
     qf = sol.q.reshape(-1).tolist()
     ok = sol.within_limits.tolist()
-    ceil, floor = math.ceil, math.floor
     same = SAME_JOINTS_RAD
-    flat: list[float] = []
+    out: list[tuple[float, ...]] = []
     br: list[int] = []
     kept: dict[int, list[tuple[float, ...]]] = {}   # per branch, its variants kept so far
-    bases: list[tuple[int, list[float]]] = []
+    bases: list[tuple[int, list[float], float]] = []
     for k in range(len(ok)):
         if not ok[k]:
             continue
@@ -190,64 +228,31 @@ def _variants_single(chain, sol: IKSolution) -> Variants:
             qk = [0.0 if x != x else x for x in qk]
         # a variant of this branch can repeat one of branch k' only if the two branches' joints
         # agree modulo 2 pi (variants of one branch differ by 2 pi somewhere): compare with
-        # those branches' variants only (1e-9: far looser than SAME_JOINTS_RAD plus round-off);
-        # J4 first, where the two wrists of one arm differ by pi
+        # those branches' variants only (1e-9: far looser than SAME_JOINTS_RAD plus round-off).
+        # J4 first, where the two wrists of one arm differ by pi, on J4 mod 2 pi: within 1e-8
+        # of each other (or of 2 pi apart) wherever the 1e-9 test can pass (fmod is exact)
+        w3 = qk[3] % TWO_PI
         near: list[tuple[float, ...]] = []
-        q3 = qk[3]
-        for kk, qb in bases:
-            d = q3 - qb[3]
-            if abs(d - TWO_PI * round(d / TWO_PI)) >= 1e-9:
+        for kk, qb, wb in bases:
+            dw = w3 - wb
+            if 1e-8 <= dw <= TWO_PI - 1e-8 or -TWO_PI + 1e-8 <= dw <= -1e-8:
                 continue
-            for j in (1, 2, 4, 5, 0):
+            for j in (3, 1, 2, 4, 5, 0):
                 d = qk[j] - qb[j]
                 if abs(d - TWO_PI * round(d / TWO_PI)) >= 1e-9:
                     break
             else:
                 near += kept[kk]
-        bases.append((k, qk))
-        # per joint: the in-limit values q + 2 pi m, m from ceil((lo - q) / 2 pi) to floor((hi - q) / 2 pi);
-        # for limits less than 2 pi apart and q inside them both are 0 (:func:`_joint_spec`)
-        choices = []
-        n = 1
-        for x, (lj, hj, narrow) in zip(qk, spec):
-            if narrow and lj <= x <= hj:
-                choices.append((x + 0.0,))   # x + 2 pi * 0
-                continue
-            m_lo = ceil((lj - x) / TWO_PI)
-            m_hi = floor((hj - x) / TWO_PI)
-            if m_lo == m_hi:
-                choices.append((x + TWO_PI * m_lo,))
-            else:
-                c = [x + TWO_PI * m for m in range(m_lo, m_hi + 1)]
-                n *= len(c)
-                choices.append(c)
-        if not near:   # nothing to repeat: every variant is kept
-            if n == 1:
-                v = tuple(c[0] for c in choices)
-                flat += v
-                br.append(k)
-                kept[k] = [v]
-            elif n > 0:
-                mine = list(product(*choices))
-                for v in mine:
-                    flat += v
-                br += [k] * len(mine)
-                kept[k] = mine
-            else:
-                kept[k] = []
-            continue
-        mine: list[tuple[float, ...]] = []
+        bases.append((k, qk, w3))
+        mine = expand(*qk)
+        if near:   # drop repeats: branches that coincide at a singularity give the same joint vector
+            mine = [v for v in mine if not any(
+                abs(v[0] - w[0]) < same and abs(v[1] - w[1]) < same and abs(v[2] - w[2]) < same
+                and abs(v[3] - w[3]) < same and abs(v[4] - w[4]) < same and abs(v[5] - w[5]) < same for w in near)]
         kept[k] = mine
-        for v in product(*choices):
-            # drop repeats: branches that coincide at a singularity give the same joint vector
-            for w in near:
-                if (abs(v[0] - w[0]) < same and abs(v[1] - w[1]) < same and abs(v[2] - w[2]) < same
-                        and abs(v[3] - w[3]) < same and abs(v[4] - w[4]) < same and abs(v[5] - w[5]) < same):
-                    break
-            else:
-                flat += v
-                br.append(k)
-                mine.append(v)
+        out += mine
+        br += [k] * len(mine)
+    flat = list(chain_from.from_iterable(out))
     b = np.array(br, dtype=np.int64)
     measures = _measure_lists(sol, br)
     if measures is not None:   # the joints and the three measures in one buffer, each a view of it

@@ -186,3 +186,38 @@ def test_a_miss_is_invalidated_as_before(name):
         ref._invalidate_misses_single(robot.chain, old, T)
         assert_identical(new, old)
         assert not new.valid[k]
+
+
+def old_expand(chain, q):
+    """The old per-joint arithmetic of the single-pose variants (``_single_reference._variants_single``)."""
+    import math
+    from itertools import product
+    lo, hi = ref._limit_lists(chain)
+    choices = []
+    for x, lj, hj in zip(q, lo, hi):
+        m_lo = math.ceil((lj - x) / ref.TWO_PI)
+        m_hi = math.floor((hj - x) / ref.TWO_PI)
+        choices.append((x + ref.TWO_PI * m_lo,) if m_lo == m_hi else [x + ref.TWO_PI * m for m in range(m_lo, m_hi + 1)])
+    return list(product(*choices))
+
+
+@pytest.mark.parametrize("name", SOLVABLE)
+def test_expansion_at_the_bounds_is_the_old_arithmetic(name):
+    """The generated expansion (its shortcut m = 0 inside [max(lo, hi - W), min(hi, lo + W)])
+    against the old quotients for each joint at its limits, 2 pi inside them, at the shortcut's
+    ends and around all of these by 1e-12 .. 1e-5 rad, also -0.0: the same variants, bit for bit."""
+    import math
+    from kinematics.variants import _ONE_TURN, _expand_fn
+    chain = load(name).chain
+    expand = _expand_fn(chain)
+    lo, hi = ref._limit_lists(chain)
+    rng = np.random.default_rng(5)
+    for j in range(6):
+        edges = [lo[j], hi[j], lo[j] + 2 * math.pi, hi[j] - 2 * math.pi, max(lo[j], hi[j] - _ONE_TURN),
+                 min(hi[j], lo[j] + _ONE_TURN), 0.0, -0.0, math.pi, -math.pi]
+        xs = [e + s * d for e in edges for d in (0.0, 1e-12, 1e-9, 1e-7, 1e-5) for s in (1.0, -1.0)] + [-0.0]
+        for x in xs:
+            q = rng.uniform(chain.lower, chain.upper).tolist()
+            q[j] = x
+            new, old = expand(*q), old_expand(chain, q)
+            assert np.asarray(new).tobytes() == np.asarray(old).tobytes() and len(new) == len(old), (j, x)
