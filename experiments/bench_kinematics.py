@@ -19,7 +19,17 @@ opw_kinematics benchmark binary in the same run (``PATH N`` must solve N random 
 solutions and print the elapsed seconds as the last number of its output); without it that row
 says skipped.
 
-Run: ``python experiments/bench_kinematics.py [--quick] [--robot NAME] [--opw PATH]``. Prints a table; each
+The single-pose rows alone: ``--single`` (CPU time, ``time.process_time``, best of N, each row
+also as a ratio to ``np.add`` of two 6-vectors timed in the same run; the ``/v1/ik`` computation
+split into ``ik(T, check=True)``, ``variants`` and the FK guard, and beside it the whole
+``ik_view`` and the endpoint's work in process (the request model, the route function, the
+JSON body as FastAPI builds it; no HTTP), to show the share of what it does around the
+computation). ``--single --base-tree DIR`` runs these rows
+alternately on the tree at DIR (e.g. ``git archive bc7fba8 | tar -x -C /tmp/ik-base``) and on this
+one, ``--rounds`` times each in fresh processes, and prints the best of each and old / new.
+
+Run: ``python experiments/bench_kinematics.py [--quick] [--robot NAME] [--opw PATH]``, or
+``python experiments/bench_kinematics.py --single [--robot NAME[,NAME...]] [--base-tree DIR] [--rounds N]``. Prints a table; each
 figure is the best of several repetitions (absolute times drift here by up to 2x, ratios
 against the same-run baseline do not). ``--quick`` uses small sizes (the test suite runs it).
 """
@@ -55,7 +65,13 @@ def main(argv=None) -> int:
     ap.add_argument("--robot", default="lai6r")
     ap.add_argument("--opw", metavar="PATH", help="an opw_kinematics benchmark binary: `PATH N` solves N poses "
                     "and prints the elapsed seconds last (timed in the same run; skipped without it)")
+    ap.add_argument("--single", action="store_true", help="only the single-pose rows of issue 17 (CPU time)")
+    ap.add_argument("--base-tree", metavar="DIR", help="with --single: also time the tree at DIR, alternating")
+    ap.add_argument("--rounds", type=int, default=3, help="with --base-tree: processes per tree (default 3)")
+    ap.add_argument("--machine", action="store_true", help=argparse.SUPPRESS)   # --single's rows as numbers
     args = ap.parse_args(argv)
+    if args.single:
+        return single_main(args)
     robot = robots.load(args.robot)
     rng = np.random.default_rng(0)
     sizes = [2_000] if args.quick else [10_000, 100_000, 1_000_000]
@@ -172,6 +188,113 @@ def speed_rows(robot, rng, t_pin, rows, reps, args):
     t_opw = float(nums[-1]) if nums else wall
     print(f"opw_kinematics ({args.opw}, {n} poses): {n / t_opw:.3g} poses/s by its own clock (process wall "
           f"{wall:.3f} s); ours one thread / opw: {ik_r / (n / t_opw):.2f}")
+
+
+#: The single-pose rows (--single): key, what the row times.
+SINGLE_ROWS = (("ik", "single-pose ik(T) (sixr ik)"),
+               ("v1", "/v1/ik computation: ik(T, check) + variants"),
+               ("check", "  of which ik(T, check=True)"),
+               ("guard", "  of which the FK guard (fk_check_single)"),
+               ("variants", "  of which variants(robot, sol)"),
+               ("view", "planner.views.ik_view (answer as a dict)"),
+               ("http", "/v1/ik endpoint: model + route + JSON body"))
+
+
+def single_rows(robot, quick: bool) -> dict[str, float]:
+    """Seconds of CPU time per pose of each of :data:`SINGLE_ROWS` and of ``np.add`` of two
+    6-vectors (key ``np``), best of several repetitions over 20 random poses in the limits."""
+    from planner.views import ik_view
+    clock = time.process_time
+    reps = 3 if quick else 15
+    rng = np.random.default_rng(0)
+    Ts = [T.copy() for T in kinematics.fk(robot, rng.uniform(robot.lower, robot.upper, (20, 6)))]
+    sols = [kinematics.ik(robot, T, check=True) for T in Ts]
+    a6 = np.zeros(6)
+
+    def per_pose(fn, m):
+        def loop():
+            for _ in range(m):
+                for i in range(len(Ts)):
+                    fn(i)
+        return best_time(loop, reps, clock) / (m * len(Ts))
+
+    from kinematics.fk import fk_check_single
+
+    def guard(i):
+        fk_check_single(robot.chain, sols[i].q.reshape(-1).tolist(), sols[i].valid.tolist(), Ts[i].tolist())
+
+    m = 1 if quick else 5
+    out = {"np": best_time(lambda: [np.add(a6, a6) for _ in range(2000)], reps, clock) / 2000,
+           "ik": per_pose(lambda i: kinematics.ik(robot, Ts[i]), m),
+           "v1": per_pose(lambda i: kinematics.variants(robot, kinematics.ik(robot, Ts[i], check=True)), m),
+           "check": per_pose(lambda i: kinematics.ik(robot, Ts[i], check=True), m),
+           "guard": per_pose(guard, m),
+           "variants": per_pose(lambda i: kinematics.variants(robot, sols[i]), m),
+           "view": per_pose(lambda i: ik_view(robot, Ts[i]), 1)}
+    try:
+        from fastapi.encoders import jsonable_encoder
+        from fastapi.responses import JSONResponse
+
+        from kinematics.transforms import matrix_to_quat
+        from planner.service.models import IkRequest
+        from planner.service.routes.robots import ik as ik_route
+        from planner.views import tool_mm
+    except ImportError:   # the service's extras not installed
+        out["http"] = float("nan")
+        return out
+    bodies = [{"robot": robot.name, "tool_mm": tool_mm(robot), "xyz_mm": (T[:3, 3] * 1e3).tolist(),
+               "quat_wxyz": matrix_to_quat(T[:3, :3]).tolist()} for T in Ts]
+
+    def endpoint(i):   # what FastAPI runs for the route: the model, the route function, the JSON body
+        return JSONResponse(jsonable_encoder(ik_route(IkRequest.model_validate(bodies[i])))).body
+    out["http"] = per_pose(endpoint, 1)
+    return out
+
+
+def single_main(args) -> int:
+    """``--single``: the single-pose rows of this tree, or alternately of ``--base-tree`` and this."""
+    import json
+    import subprocess
+    names = args.robot.split(",")
+    if args.machine:
+        print(json.dumps({n: single_rows(robots.load(n), args.quick) for n in names}))
+        return 0
+    if not args.base_tree:
+        trees = {"this tree": None}
+    else:
+        trees = {"base": os.path.abspath(args.base_tree), "this tree": None}
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    best: dict = {}
+    for _ in range(args.rounds if args.base_tree else 1):
+        for label, tree in trees.items():
+            env = dict(os.environ, PYTHONPATH=os.pathsep.join([tree or here, os.environ.get("PYTHONPATH", "")]))
+            cmd = [sys.executable, os.path.abspath(__file__), "--single", "--machine", "--robot", args.robot]
+            if args.quick:
+                cmd.append("--quick")
+            res = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tree or here)
+            if res.returncode:
+                raise SystemExit(f"{' '.join(cmd)} (PYTHONPATH={tree or here}) failed:\n{res.stderr}")
+            for n, rows in json.loads(res.stdout.strip().splitlines()[-1]).items():
+                cur = best.setdefault((label, n), rows)
+                for k, v in rows.items():
+                    cur[k] = min(cur[k], v)
+    print(f"single-pose rows (issue 17): CPU time per pose, best of {args.rounds if args.base_tree else 1} processes x "
+          f"repetitions; each also / np.add of two 6-vectors in the same process")
+    for n in names:
+        print(f"\n{n}:")
+        head = "".join(f" {lab + ' us':>12} {'x np.add':>9}" for lab in trees)
+        print(f"{'row':>46}{head}" + (f" {'base / this':>12}" if args.base_tree else ""))
+        for key, what in SINGLE_ROWS:
+            line = f"{what:>46}"
+            for label in trees:
+                r = best[(label, n)]
+                line += f" {r[key] * 1e6:>12.2f} {r[key] / r['np']:>9.1f}"
+            if args.base_tree:
+                b, t = best[("base", n)], best[("this tree", n)]
+                line += f" {(b[key] / b['np']) / (t[key] / t['np']):>11.2f}x"
+            print(line)
+        print(f"{'np.add(6-vector) us':>46}" + "".join(f" {best[(lab, n)]['np'] * 1e6:>12.3f} {'':>9}" for lab in trees))
+    return 0
 
 
 #: UR5e, Universal Robots' D-H table ("DH Parameters for calculations of kinematics and dynamics",

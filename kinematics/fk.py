@@ -24,6 +24,7 @@ from typing import Literal, overload
 import numpy as np
 
 from .chain import Chain
+from .codegen import compiled, lit
 from .tolerances import CHECK_POS_TOL_M, CHECK_ROT_TOL_RAD, TWIST_SNAP_TOL
 from .transforms import as_float_array
 
@@ -187,21 +188,24 @@ def fk_check_single(chain: Chain, q, valid, T) -> list[bool]:
     loops unrolled, the same operations on the same values in the same order, so the same
     floats and flags (``tests/kinematics/test_single_reference.py`` holds it to the loop).
     """
-    return _fk_check_fn(chain)(q, valid, T)
+    fn, tool = _fk_check_fn(chain)
+    return fn(q, valid, T, tool)
 
 
 @lru_cache(maxsize=128)
 def _fk_check_fn(chain: Chain):
-    """:func:`fk_check_single`'s function for ``chain``, from :func:`_fk_check_code`."""
-    env = {"cos": math.cos, "sin": math.sin}
-    exec(compile(_fk_check_code(chain), f"<fk_check_single {chain.name}>", "exec"), env)
-    return env["check"]
-
-
-def _lit(v: float) -> str:
-    """A float as a source literal that reads back as the same float (negatives parenthesised)."""
-    r = repr(float(v))
-    return f"({r})" if r.startswith("-") else r
+    """``(check, tool)``: :func:`fk_check_single`'s function for ``chain`` and the tool's entries
+    it takes as arguments. Compiled once per set of constants, not per chain object
+    (:func:`kinematics.codegen.compiled`)."""
+    (T0, b, off, a, ca_l, sa_l, sign, couple, Tt) = scalar_constants(chain)
+    # the tool's entries that are 0 or +-1 are constants of the code; the others (a tool's length)
+    # are arguments, so that one code serves every tool of that shape
+    pattern = tuple(v if v in (0.0, 1.0, -1.0) else None for row in Tt[:3] for v in row)
+    tool = tuple(v for row in Tt[:3] for v in row if v not in (0.0, 1.0, -1.0))
+    key = (tuple(map(tuple, T0)), tuple(b), tuple(off), tuple(a), tuple(ca_l), tuple(sa_l), tuple(sign), couple, pattern)
+    fn = compiled(("fk_check_single",) + key, lambda: _fk_check_code(*key), ("check",),
+                  {"cos": math.cos, "sin": math.sin}, "fk_check_single")
+    return fn, tool
 
 
 def _lin(terms) -> float | str:
@@ -221,7 +225,7 @@ def _lin(terms) -> float | str:
             k = sign * k
             if k == 0.0:
                 continue
-            v = x if k == 1.0 else (("-", x) if k == -1.0 else f"{_lit(k)} * {x}")   # type: ignore[assignment]
+            v = x if k == 1.0 else (("-", x) if k == -1.0 else f"{lit(k)} * {x}")   # type: ignore[assignment]
         else:
             v = f"{a} * {b}" if sign > 0 else ("-", f"{a} * {b}")   # type: ignore[assignment]
         if isinstance(v, float) and v == 0.0:
@@ -233,15 +237,15 @@ def _lin(terms) -> float | str:
         elif isinstance(acc, float) and isinstance(body, float):
             acc = acc + body
         else:
-            lhs = _lit(acc) if isinstance(acc, float) else acc
+            lhs = lit(acc) if isinstance(acc, float) else acc
             if isinstance(body, float):
-                acc = f"{lhs} + {_lit(body)}"
+                acc = f"{lhs} + {lit(body)}"
             else:
                 acc = f"{lhs} {'-' if neg else '+'} {body}"
     return 0.0 if acc is None else acc
 
 
-def _fk_check_code(chain: Chain) -> str:
+def _fk_check_code(T0, b, off, a, ca_l, sa_l, sign, couple, pattern) -> str:
     """The source of ``check(q, valid, T) -> list[bool]``: :func:`fk_check_single` for
     ``chain``, written out. Each value is the one :func:`_frames_single` (or the loop's residual
     and tests) computes, with the chain's constants as literals and every sum through
@@ -249,9 +253,13 @@ def _fk_check_code(chain: Chain) -> str:
     only the sign of a zero, and the tests take absolute values and squares), products by +-1
     left out; the remaining operations in the loop's order, so the same flags. Locals are
     versioned per joint (``x0_3``: x0 after joint 3), as the loop's tuple assignments read the
-    values before the step."""
-    (T0, b, off, a, ca_l, sa_l, sign, couple, Tt) = scalar_constants(chain)
-    L = _lit
+    values before the step. The arguments are :func:`scalar_constants` as tuples, the tool's
+    ``T_flange_tcp`` but for ``pattern`` (its 12 upper entries row by row, 0.0 or +-1.0 where the
+    code has that constant, None where it reads the next of ``tool``, an argument)."""
+    L = lit
+    names = iter(range(12))
+    Tt = [[v if v is not None else f"tl{next(names)}" for v in pattern[4 * r:4 * r + 4]] for r in range(3)]
+    n_tool = sum(v is None for v in pattern)
     lines: list[str] = []
 
     def val(name: str, expr, indent: str):
@@ -261,8 +269,9 @@ def _fk_check_code(chain: Chain) -> str:
         lines.append(f"{indent}{name} = {expr}")
         return name
 
-    head = ["def check(q, valid, T, cos=cos, sin=sin):",
+    head = ["def check(q, valid, T, tool, cos=cos, sin=sin):",
             "    (g00, g01, g02, g03), (g10, g11, g12, g13), (g20, g21, g22, g23) = T[0], T[1], T[2]",
+            f"    {''.join(f'tl{i}, ' for i in range(n_tool))}= tool" if n_tool else "    pass",
             "    arms = {}",
             "    out = [True] * len(valid)",
             "    for k in range(len(valid)):",
@@ -325,7 +334,7 @@ def _fk_check_code(chain: Chain) -> str:
     F3 = [n if isinstance(v, str) else v for n, v in zip(names, F3)]
     x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = steps(F3, 3, 6, I8)
     X, Y, Z, P = (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (p0, p1, p2)
-    t = [[float(Tt[r][col]) for col in range(4)] for r in range(3)]
+    t = [[v if isinstance(v, str) else float(v) for v in Tt[r]] for r in range(3)]
     # frame @ T_flange_tcp minus the target, entry by entry, as the loop
     e = [val(f"e{r}", _lin([(1.0, X[r], t[0][3]), (1.0, Y[r], t[1][3]), (1.0, Z[r], t[2][3]), (1.0, P[r], 1.0),
                             (-1.0, f"g{r}3", 1.0)]), I8) for r in range(3)]

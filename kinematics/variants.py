@@ -17,6 +17,7 @@ from itertools import product
 
 import numpy as np
 
+from .codegen import compiled, lit
 from .fk import chain_of
 from .solution import IKSolution
 from .labels import BRANCH_LABELS, Label
@@ -158,11 +159,6 @@ def _limit_lists(chain) -> tuple[list[float], list[float]]:
     return (chain.lower - LIMIT_TOL_RAD).tolist(), (chain.upper + LIMIT_TOL_RAD).tolist()
 
 
-def _lit(v: float) -> str:
-    r = repr(float(v))
-    return f"({r})" if r.startswith("-") else r
-
-
 #: :func:`_expand_code`'s margin below one turn: far above the rounding of its quotients.
 _ONE_TURN = TWO_PI - 1e-6
 
@@ -179,17 +175,17 @@ def _expand_code(chain) -> str:
     lo, hi = _limit_lists(chain)
     src = ["def expand(q0, q1, q2, q3, q4, q5):", "    multi = False"]
     for j in range(6):
-        L, H = _lit(lo[j]), _lit(hi[j])
-        general = [f"m_lo = ceil(({L} - q{j}) / {_lit(TWO_PI)})",
-                   f"m_hi = floor(({H} - q{j}) / {_lit(TWO_PI)})",
+        L, H = lit(lo[j]), lit(hi[j])
+        general = [f"m_lo = ceil(({L} - q{j}) / {lit(TWO_PI)})",
+                   f"m_hi = floor(({H} - q{j}) / {lit(TWO_PI)})",
                    "if m_lo == m_hi:",
-                   f"    c{j} = (q{j} + {_lit(TWO_PI)} * m_lo,)",
+                   f"    c{j} = (q{j} + {lit(TWO_PI)} * m_lo,)",
                    "else:",
-                   f"    c{j} = [q{j} + {_lit(TWO_PI)} * m for m in range(m_lo, m_hi + 1)]",
+                   f"    c{j} = [q{j} + {lit(TWO_PI)} * m for m in range(m_lo, m_hi + 1)]",
                    "    multi = True"]
         a, b = max(lo[j], hi[j] - _ONE_TURN), min(hi[j], lo[j] + _ONE_TURN)
         if a <= b:
-            src += [f"    if {_lit(a)} <= q{j} <= {_lit(b)}:", f"        c{j} = (q{j} + 0.0,)", "    else:"]
+            src += [f"    if {lit(a)} <= q{j} <= {lit(b)}:", f"        c{j} = (q{j} + 0.0,)", "    else:"]
             src += ["        " + ln for ln in general]
         else:
             src += ["    " + ln for ln in general]
@@ -200,10 +196,11 @@ def _expand_code(chain) -> str:
 
 @lru_cache(maxsize=128)
 def _expand_fn(chain):
-    """:func:`_expand_code` of ``chain``, compiled once per chain."""
+    """:func:`_expand_code` of ``chain``, compiled once per set of limits
+    (:func:`kinematics.codegen.compiled`)."""
     env = {"ceil": math.ceil, "floor": math.floor, "product": product}
-    exec(compile(_expand_code(chain), f"<variants {chain.name}>", "exec"), env)
-    return env["expand"]
+    lo, hi = _limit_lists(chain)
+    return compiled(("variants", tuple(lo), tuple(hi)), lambda: _expand_code(chain), ("expand",), env, "variants")
 
 
 def _variants_single(chain, sol: IKSolution) -> Variants:

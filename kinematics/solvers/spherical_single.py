@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
+from ..codegen import compiled, lit
 from ..joint_map import wrap_and_limit
 from ..tolerances import REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
 
@@ -226,12 +227,6 @@ def _bounds(JM, phi: float):
     return arm_b, wr_b, b5
 
 
-def _lit(v: float) -> str:
-    """A float as a source literal that reads back as the same float (negatives parenthesised)."""
-    r = repr(float(v))
-    return f"({r})" if r.startswith("-") else r
-
-
 def _map_lines(JM, j: int, src: str, q: str, ok: str, bnd, pre: list[str] | None = None) -> list[str]:
     """Source lines that map the D-H angle ``src`` of joint ``j`` to the controller joint ``q``
     and its in-limits flag ``ok``: ``arm_joint`` / the wrist loop of :func:`ik_single_batched`
@@ -239,8 +234,8 @@ def _map_lines(JM, j: int, src: str, q: str, ok: str, bnd, pre: list[str] | None
     range ``bnd`` (None: the general formula) and :func:`_limit` of its kind), the same operations
     in the same order."""
     off, sg, kind = JM.offset_list[j], JM.sign_list[j], JM.kind[j]
-    lo, hi = _lit(JM.lo_list[j]), _lit(JM.hi_list[j])
-    out = [f"d = {src} - {_lit(off)}" if off else f"d = {src}"]
+    lo, hi = lit(JM.lo_list[j]), lit(JM.hi_list[j])
+    out = [f"d = {src} - {lit(off)}" if off else f"d = {src}"]
     out += pre or []
     if sg < 0:
         out.append("d = -d")
@@ -251,7 +246,7 @@ def _map_lines(JM, j: int, src: str, q: str, ok: str, bnd, pre: list[str] | None
             out.append("if d <= -PI: d = d + TWO_PI")
         out.append(f"{q} = d")
     else:
-        out.append(f"{q} = d - TWO_PI * ceil((d - PI) * {_lit(1.0 / TWO_PI)})")
+        out.append(f"{q} = d - TWO_PI * ceil((d - PI) * {lit(1.0 / TWO_PI)})")
     out += _limit_lines(kind, q, ok, lo, hi)
     return out
 
@@ -280,16 +275,16 @@ def _branch_code(JM, phi: float) -> str:
     src += [ind + ln for ln in _map_lines(JM, 0, "t1", "q1", "in1", arm_b[0])]
     src += [ind + "return q1, in1", "", "", "def branch(q1, t2, t3, t4, t5, t6):"]
     for j, t in ((1, "t2"), (2, "t3")):
-        pre = [f"d = d - {_lit(f)} * q{i + 1}" for (jj, i, f) in JM.couple if jj == j]
+        pre = [f"d = d - {lit(f)} * q{i + 1}" for (jj, i, f) in JM.couple if jj == j]
         src += [ind + ln for ln in _map_lines(JM, j, t, f"q{j + 1}", f"in{j + 1}", arm_b[j], pre)]
     for jw, t in ((3, "t4"), (4, "t5"), (5, "t6")):
         n = jw + 1
         kind = JM.kind[jw]
-        lo, hi = _lit(JM.lo_list[jw]), _lit(JM.hi_list[jw])
+        lo, hi = lit(JM.lo_list[jw]), lit(JM.hi_list[jw])
         src += [ind + ln for ln in _map_lines(JM, jw, t, f"qa{n}", f"ina{n}", wr_b[jw - 3])]
         if jw == 4:   # the flipped theta5 from the noflip one's d, as the loop
             off, sgn = JM.offset_list[jw], JM.sign_list[jw]
-            src.append(ind + (f"d = -d - {_lit(2.0 * sgn * off)}" if off else "d = -d"))
+            src.append(ind + (f"d = -d - {lit(2.0 * sgn * off)}" if off else "d = -d"))
             if -3.0 * PI < b5[0] and b5[1] <= 3.0 * PI:
                 if b5[1] > PI:
                     src.append(ind + "if d > PI: d = d - TWO_PI")
@@ -297,32 +292,38 @@ def _branch_code(JM, phi: float) -> str:
                     src.append(ind + "if d <= -PI: d = d + TWO_PI")
                 src.append(ind + f"qb{n} = d")
             else:
-                src.append(ind + f"qb{n} = d - TWO_PI * ceil((d - PI) * {_lit(1.0 / TWO_PI)})")
+                src.append(ind + f"qb{n} = d - TWO_PI * ceil((d - PI) * {lit(1.0 / TWO_PI)})")
         elif kind <= 1:
             src.append(ind + f"qb{n} = qa{n} - PI if qa{n} > 0.0 else qa{n} + PI")
         else:
             src.append(ind + f"w = qa{n} + PI")
-            src.append(ind + f"qb{n} = w - TWO_PI * ceil((w - PI) * {_lit(1.0 / TWO_PI)})")
+            src.append(ind + f"qb{n} = w - TWO_PI * ceil((w - PI) * {lit(1.0 / TWO_PI)})")
         src += [ind + ln for ln in _limit_lines(kind, f"qb{n}", f"inb{n}", lo, hi)]
     src.append(ind + "return (q2, q3, in2 and in3, qa4, qa5, qa6, ina4 and ina5 and ina6, qb4, qb5, qb6, "
                "inb4 and inb5 and inb6)")
     return "\n".join(src) + "\n"
 
 
+def _jm_key(JM) -> tuple:
+    """What the generated joint-map code of ``JM`` depends on, as a hashable value."""
+    return (tuple(JM.offset_list), tuple(JM.sign_list), JM.kind, tuple(JM.lo_list), tuple(JM.hi_list), JM.couple)
+
+
 @lru_cache(maxsize=128)
 def _branch_fns(JM, phi: float):
-    """``(joint1, branch)`` of :func:`_branch_code`, compiled once per joint map."""
+    """``(joint1, branch)`` of :func:`_branch_code` for ``JM`` (compiled once per set of
+    constants, :func:`kinematics.codegen.compiled`)."""
     env = {"PI": PI, "TWO_PI": TWO_PI, "ceil": math.ceil, "_limit": _limit}
-    exec(compile(_branch_code(JM, phi), "<spherical joint map>", "exec"), env)
-    return env["joint1"], env["branch"]
+    return compiled(("spherical batched map", _jm_key(JM), phi), lambda: _branch_code(JM, phi), ("joint1", "branch"),
+                    env, "spherical joint map")
 
 
 def _mapper_lines(JM, j: int, src: str, q: str, ok: str) -> list[str]:
     """``JM.mappers[j]`` (:func:`kinematics.joint_map.make_mapper`) of the value ``src`` into
     ``q`` and ``ok``, written out: ``(d - off) * sg``, the wrapping loops, the limit of its kind."""
     off, sg, kind = JM.offset_list[j], JM.sign_list[j], JM.kind[j]
-    lo, hi = _lit(JM.lo_list[j]), _lit(JM.hi_list[j])
-    out = [f"d = ({src} - {_lit(off)}) * {_lit(sg)}",
+    lo, hi = lit(JM.lo_list[j]), lit(JM.hi_list[j])
+    out = [f"d = ({src} - {lit(off)}) * {lit(sg)}",
            "while d > PI: d -= TWO_PI",
            "while d <= -PI: d += TWO_PI"]
     if kind == 0:
@@ -351,8 +352,8 @@ def _fast_branch_code(JM) -> str:
         return offs[j] == 0.0 and kind[j] <= 1 and not (coupled and j == 1)
 
     def inline(j, src, q, ok):   # q = sign * t with -pi -> +pi, the limit check of kind 0/1
-        test = "True" if kind[j] == 0 else f"{_lit(lo_l[j])} <= {q} <= {_lit(hi_l[j])}"
-        return [f"{q} = {_lit(signs[j])} * {src}", f"if {q} <= -PI: {q} += TWO_PI", f"{ok} = {test}"]
+        test = "True" if kind[j] == 0 else f"{lit(lo_l[j])} <= {q} <= {lit(hi_l[j])}"
+        return [f"{q} = {lit(signs[j])} * {src}", f"if {q} <= -PI: {q} += TWO_PI", f"{ok} = {test}"]
 
     src = ["def joint1(t1):"] + [ind + ln for ln in _mapper_lines(JM, 0, "t1", "q1", "in1")]
     src += [ind + "return q1, in1", "", "", "def branch(q1, t2, t3, t4, t5, t6):"]
@@ -365,7 +366,7 @@ def _fast_branch_code(JM) -> str:
         n = j + 1
         src += [ind + ln for ln in (inline(j, t, f"qa{n}", f"ina{n}") if simple(j)
                                     else _mapper_lines(JM, j, t, f"qa{n}", f"ina{n}"))]
-    test = {j: ("True" if kind[j] == 0 else f"{_lit(lo_l[j])} <= qb{j + 1} <= {_lit(hi_l[j])}") for j in (3, 4, 5)}
+    test = {j: ("True" if kind[j] == 0 else f"{lit(lo_l[j])} <= qb{j + 1} <= {lit(hi_l[j])}") for j in (3, 4, 5)}
     for j, t in ((3, "t4"), (5, "t6")):   # theta4/6 + pi -> q -+ pi when not shifted by 2 pi (kinds 0/1)
         n = j + 1
         if kind[j] <= 1:
@@ -384,10 +385,11 @@ def _fast_branch_code(JM) -> str:
 
 @lru_cache(maxsize=128)
 def _fast_branch_fns(JM):
-    """``(joint1, branch)`` of :func:`_fast_branch_code`, compiled once per joint map."""
+    """``(joint1, branch)`` of :func:`_fast_branch_code` for ``JM`` (compiled once per set of
+    constants, :func:`kinematics.codegen.compiled`; ``_coupled_arm`` reads only JM's constants)."""
     env = {"PI": PI, "TWO_PI": TWO_PI, "JM": JM, "_coupled_arm": _coupled_arm, "wrap_and_limit": wrap_and_limit}
-    exec(compile(_fast_branch_code(JM), "<spherical joint map, ik_single>", "exec"), env)
-    return env["joint1"], env["branch"]
+    return compiled(("spherical single map", _jm_key(JM)), lambda: _fast_branch_code(JM), ("joint1", "branch"),
+                    env, "spherical joint map, ik_single")
 
 
 def frame_prime(C, rx, ry, rz, pp):

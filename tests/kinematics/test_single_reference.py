@@ -89,22 +89,37 @@ def test_ik_of_one_pose_is_the_old_answer(name):
         assert_identical(kinematics.ik(chain, T, q_ref=q_ref), ref.ik_one(chain, T, q_ref=q_ref))
 
 
+def tooled(robot, tool):
+    """``robot`` with the tool ``tool``: None (its own), a length in mm, or "tilted" (a tool
+    turned 30 deg about x and offset in x, y, z: every entry of T_flange_tcp a general number)."""
+    if tool is None:
+        return robot
+    if tool == "tilted":
+        from kinematics.transforms import make_transform, rot_x, rot_z
+        return robot.with_tool(T_flange_tcp=make_transform(rot_z(0.4) @ rot_x(np.pi / 6), [0.01, -0.02, 0.15]))
+    return robot.with_tool(tool_length_mm=tool)
+
+
+@pytest.mark.parametrize("tool", [None, 137.5, "tilted"])
 @pytest.mark.parametrize("name", SPHERICAL)
-def test_v1_ik_computation_is_the_old_answer(name):
-    robot = load(name)
-    for chain, T, q_ref in cases(robot, 300, 31):
+def test_v1_ik_computation_is_the_old_answer(name, tool):
+    """Also with other tools: the FK guard's code is shared by the tools of one shape (their
+    entries that are not 0 or +-1 are arguments), so a second tool of the same shape reuses it."""
+    robot = tooled(load(name), tool)
+    for chain, T, q_ref in cases(robot, 300 if tool is None else 60, 31):
         new = kinematics.ik(chain, T, q_ref=q_ref, check=True)
         old = ref.ik_one(chain, T, q_ref=q_ref, check=True)
         assert_identical(new, old)
         assert_same_variants(kinematics.variants(chain, new), ref.variants_one(chain, old))
 
 
+@pytest.mark.parametrize("tool", [None, 137.5, 20.0, "tilted"])
 @pytest.mark.parametrize("name", SPHERICAL)
-def test_fk_guard_flags_are_the_old_flags(name):
+def test_fk_guard_flags_are_the_old_flags(name, tool):
     """The scalar FK guard on joints moved off the solution by 0, 1e-13, 1e-10, 3e-10, 1e-9
-    or 1e-6 rad (flags on both sides of the tolerance): the old guard's flags."""
+    or 1e-6 rad (flags on both sides of the tolerance): the old guard's flags, for each tool."""
     from kinematics.fk import fk_check_single
-    robot = load(name)
+    robot = tooled(load(name), tool)
     rng = np.random.default_rng(4)
     n = 0
     for chain, T, q_ref in cases(robot, 80, 41):
