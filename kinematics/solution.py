@@ -84,6 +84,18 @@ class IKSolution:
         self.inner_deficit_m = deficit
         self._sin5, self._elbow, self._shoulder, self._wsing, self._ssing = sin5, elbow, shoulder, wsing, ssing
 
+    @classmethod
+    def one_pose(cls, chain, q, valid, within, status, excess, deficit, sin5, elbow, shoulder, wsing,
+                 ssing) -> "IKSolution":
+        """``IKSolution(chain=chain, shape=(), ...)`` with the default labels, branch shape and
+        label index, the attributes set at once (the single-pose solvers build one per call, and
+        ``__init__``'s keyword call is most of its cost): the same object."""
+        self = cls.__new__(cls)
+        self.__dict__.update(_branch_shape=(2, 2, 2), _label_index=None, chain=chain, shape=(), q=q, valid=valid,
+                             within_limits=within, status=status, reach_excess_m=excess, inner_deficit_m=deficit,
+                             _sin5=sin5, _elbow=elbow, _shoulder=shoulder, _wsing=wsing, _ssing=ssing)
+        return self
+
     @property
     def K(self) -> int:
         """Branches (slots) per pose: 8 for the closed-form classes, 16 for the general class."""

@@ -69,7 +69,9 @@ from ..transforms import check_pose_single, invert_transform
 from ._chunks import batch_inputs, chunk_rows, for_chunks, single_refs, solver_constants
 from .spherical_single import frame_prime, ik_single, ik_single_batched
 
-_PACK_Q = struct.Struct("48d")
+#: One pose's joints (8 x 6 float64) and flags (valid, within: 8 bools each) as bytes, native
+#: byte order, the flags at offset 384.
+_PACK_ONE = struct.Struct("=48d16?")
 
 _NOT_SPHERICAL = "closed-form IK needs a spherical wrist with parallel J2/J3"
 
@@ -251,14 +253,16 @@ class SphericalWrist:
         q, valid, within, sin5, elbow, shoulder, wsing, ssing, excess, deficit = kernel(C, JM, Tl, ref1, ref4)
         ok = fk_check_single(chain, q, valid, Tl) if check else None
         status = pose_status_single(valid, within, deficit)
-        # the singularity measures stay lists until asked for (IKSolution._expand)
-        buf = bytearray(384)
-        _PACK_Q.pack_into(buf, 0, *q)   # 4x fewer instructions than np.array(list) for 48 floats
-        flags = np.array((valid, within), dtype=bool)
-        return IKSolution(chain=chain, shape=(), q=np.frombuffer(buf).reshape(8, 6), valid=flags[0], within=flags[1],
-                          status=np.int64(status), excess=np.float64(excess), deficit=np.float64(deficit),
-                          sin5=(sin5, (2, 2, 1)), elbow=(elbow, (1, 2, 1)), shoulder=(shoulder, (1, 1, 1)),
-                          wsing=(wsing, (2, 2, 1)), ssing=(ssing, (1, 1, 1))), ok
+        # the joints and the flags packed into one buffer in one call (4x fewer instructions than
+        # np.array(list) for 48 floats), the arrays views of it (np.ndarray on the buffer: one
+        # call each): the same dtypes, shapes and values as np.array of each; the singularity
+        # measures stay lists until asked for (IKSolution._expand)
+        buf = bytearray(_PACK_ONE.size)
+        _PACK_ONE.pack_into(buf, 0, *q, *valid, *within)
+        flags = np.ndarray((2, 8), np.bool_, buf, 384)
+        return IKSolution.one_pose(chain, np.ndarray((8, 6), np.float64, buf), flags[0], flags[1], np.int64(status),
+                                   np.float64(excess), np.float64(deficit), (sin5, (2, 2, 1)),
+                                   (elbow, (1, 2, 1)), (shoulder, (1, 1, 1)), (wsing, (2, 2, 1)), (ssing, (1, 1, 1))), ok
 
 
 def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:

@@ -236,3 +236,17 @@ def test_expansion_at_the_bounds_is_the_old_arithmetic(name):
             q[j] = x
             new, old = expand(*q), old_expand(chain, q)
             assert np.asarray(new).tobytes() == np.asarray(old).tobytes() and len(new) == len(old), (j, x)
+
+
+def test_one_pose_constructor_is_init():
+    """``IKSolution.one_pose`` gives the object ``IKSolution(shape=(), ...)`` gives: the same
+    attributes (names and values), so every property reads the same."""
+    from kinematics.solution import IKSolution
+    robot = load("lai6r")
+    args = dict(chain=robot.chain, q=np.zeros((8, 6)), valid=np.ones(8, bool), within=np.ones(8, bool), status=np.int64(0),
+                excess=np.float64(-0.1), deficit=np.float64(-0.2), sin5=([0.5] * 4, (2, 2, 1)), elbow=([0.3] * 2, (1, 2, 1)),
+                shoulder=(0.2, (1, 1, 1)), wsing=([False] * 4, (2, 2, 1)), ssing=(False, (1, 1, 1)))
+    a, b = IKSolution.one_pose(**args), IKSolution(shape=(), **args)
+    assert type(a) is type(b) and a.__dict__.keys() == b.__dict__.keys()
+    assert all(a.__dict__[k] is b.__dict__[k] or a.__dict__[k] == b.__dict__[k] for k in a.__dict__)
+    assert a.labels is b.labels and a.K == b.K and a.fixed_slots == b.fixed_slots
