@@ -218,6 +218,10 @@ def _lin(terms) -> float | str:
     a constant."""
     acc: float | str | None = None
     for sign, a, b in terms:
+        if isinstance(a, str) and a[0] == "-":   # a negated local (:func:`_fk_check_code`'s val)
+            sign, a = -sign, a[1:]
+        if isinstance(b, str) and b[0] == "-":
+            sign, b = -sign, b[1:]
         if isinstance(a, float) and isinstance(b, float):
             v: float | str = sign * (a * b)
         elif isinstance(a, float) or isinstance(b, float):
@@ -251,20 +255,23 @@ def _fk_check_code(T0, b, off, a, ca_l, sa_l, sign, couple, pattern) -> str:
     and tests) computes, with the chain's constants as literals and every sum through
     :func:`_lin`: constants folded, terms with a constant factor 0 dropped (which can change
     only the sign of a zero, and the tests take absolute values and squares), products by +-1
-    left out; the remaining operations in the loop's order, so the same flags. Locals are
+    left out, a negation carried as the sign of the terms that use it (``x + s * (-y)`` is
+    ``x - s * y`` exactly); the remaining operations in the loop's order, so the same flags. Locals are
     versioned per joint (``x0_3``: x0 after joint 3), as the loop's tuple assignments read the
     values before the step. The arguments are :func:`scalar_constants` as tuples, the tool's
     ``T_flange_tcp`` but for ``pattern`` (its 12 upper entries row by row, 0.0 or +-1.0 where the
     code has that constant, None where it reads the next of ``tool``, an argument)."""
     L = lit
-    names = iter(range(12))
-    Tt = [[v if v is not None else f"tl{next(names)}" for v in pattern[4 * r:4 * r + 4]] for r in range(3)]
+    tool_ids = iter(range(12))
+    Tt = [[v if v is not None else f"tl{next(tool_ids)}" for v in pattern[4 * r:4 * r + 4]] for r in range(3)]
     n_tool = sum(v is None for v in pattern)
     lines: list[str] = []
 
     def val(name: str, expr, indent: str):
-        """``expr`` as the value of ``name``: a float stays a constant, an expression is assigned."""
-        if isinstance(expr, float) or expr.isidentifier():
+        """``expr`` as the value of ``name``: a float stays a constant, a local or a negated
+        local (``-x``: its sign is carried into the products that use it, which negates them
+        exactly) stays as it is, an expression is assigned."""
+        if isinstance(expr, float) or expr.isidentifier() or (expr[0] == "-" and expr[1:].isidentifier()):
             return expr
         lines.append(f"{indent}{name} = {expr}")
         return name

@@ -238,7 +238,7 @@ class SphericalWrist:
         (:func:`kinematics.fk.fk_check_single`, True where the branch reaches the pose or does
         not exist), computed on the solver's own lists of floats (the values of the solution's
         arrays): ``kinematics.ik(..., check=True)`` of one pose, which invalidates the misses."""
-        return self._one(ik_single_batched, chain, T_base_tcp, q_ref, True)   # type: ignore[return-value]
+        return self._one(ik_single_batched, chain, T_base_tcp, q_ref, True)
 
     def _one(self, kernel, chain: Chain, T_base_tcp: np.ndarray, q_ref, check: bool):
         C, JM = _constants(chain)
