@@ -443,9 +443,30 @@ def ik_single_batched(C, JM, T, ref1: float, ref4: float):
     """
     (r00, r01, r02, p0), (r10, r11, r12, p1), (r20, r21, r22, p2) = T[0], T[1], T[2]
     # --- step 1: T' = L T K
-    rx, rz, (wx, wy, wz) = frame_prime(C, [r00, r10, r20], [r01, r11, r21], [r02, r12, r22], [p0, p1, p2])
-    x0, x1, x2 = rx
-    z0, z1, z2 = rz
+    if C.identity_left and C.identity_right_rot:
+        # frame_prime's operations on floats when L and K do not turn (every library robot with
+        # a straight tool), inline: p' = p + (x k0 + y k1 + z k2) term by term, + pL, w = p' - b6 z
+        x0, x1, x2, z0, z1, z2 = r00, r10, r20, r02, r12, r22
+        k0, k1, k2 = C.pK_list
+        if k0:
+            p0, p1, p2 = p0 + r00 * k0, p1 + r10 * k0, p2 + r20 * k0
+        if k1:
+            p0, p1, p2 = p0 + r01 * k1, p1 + r11 * k1, p2 + r21 * k1
+        if k2:
+            p0, p1, p2 = p0 + r02 * k2, p1 + r12 * k2, p2 + r22 * k2
+        l0, l1, l2 = C.pL_list
+        if l0:
+            p0 = p0 + l0
+        if l1:
+            p1 = p1 + l1
+        if l2:
+            p2 = p2 + l2
+        b6 = C.b6
+        wx, wy, wz = (p0 - b6 * z0, p1 - b6 * z1, p2 - b6 * z2) if b6 else (p0, p1, p2)
+    else:
+        rx, rz, (wx, wy, wz) = frame_prime(C, [r00, r10, r20], [r01, r11, r21], [r02, r12, r22], [p0, p1, p2])
+        x0, x1, x2 = rx
+        z0, z1, z2 = rz
 
     # --- step 2: theta1 per shoulder
     e = C.e
