@@ -180,6 +180,9 @@ def _expand_code(chain) -> str:
                    f"m_hi = floor(({H} - q{j}) / {lit(TWO_PI)})",
                    "if m_lo == m_hi:",
                    f"    c{j} = (q{j} + {lit(TWO_PI)} * m_lo,)",
+                   "elif m_hi == m_lo + 1:   # the list below for two values, without its frame",
+                   f"    c{j} = (q{j} + {lit(TWO_PI)} * m_lo, q{j} + {lit(TWO_PI)} * m_hi)",
+                   "    multi = True",
                    "else:",
                    f"    c{j} = [q{j} + {lit(TWO_PI)} * m for m in range(m_lo, m_hi + 1)]",
                    "    multi = True"]
