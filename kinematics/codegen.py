@@ -1,4 +1,11 @@
-"""Straight-line Python for one chain's constants: the single-pose paths' hot loops written out.
+"""Per-chain work cached by value, and straight-line Python for one chain's constants.
+
+:func:`by_value`: what is derived from a chain (solver constants, its plain-float lists) kept by
+the chain's numbers (:func:`chain_key`), not by the chain object: the service builds a new
+chain for every request that gives a tool (``RobotSpec.with_tool``), and deriving a spherical
+chain's constants took ~0.4 ms, four times its single-pose IK.
+
+:func:`compiled`: the single-pose paths' hot loops written out.
 
 The single-pose IK, its FK guard and its 2*pi variants run one pose at a time, where Python's
 cost per operation, per loop step and per call decides the time. For a given chain, the
@@ -18,6 +25,40 @@ _CACHE: dict = {}
 #: Compiled functions kept (one per distinct set of constants and kind of code); beyond it the
 #: cache starts again (a robot library has tens of robots).
 MAX_COMPILED = 512
+
+
+_VALUES: dict = {}
+#: Derived values kept by :func:`by_value` (one per kind and distinct chain); beyond it the
+#: cache starts again.
+MAX_VALUES = 512
+
+#: The fields of a :class:`~kinematics.chain.Chain` that its derived values may depend on (all
+#: of its numbers; not its name or joint names, which only messages use).
+_KEY_FIELDS = ("b", "theta_offset", "a", "alpha", "T_base_0", "T_flange_tcp", "joint_map", "lower", "upper")
+
+
+def chain_key(chain) -> tuple:
+    """The chain's numbers as a hashable value (their bytes), kept on the frozen chain: equal
+    for two chains exactly when every number is equal bit for bit."""
+    key = chain.__dict__.get("_value_key")
+    if key is None:
+        key = tuple(getattr(chain, f).tobytes() for f in _KEY_FIELDS)
+        object.__setattr__(chain, "_value_key", key)   # a cache on the frozen chain, like cached_property
+    return key
+
+
+def by_value(kind: str, chain, make: Callable):
+    """``make(chain)``, once per ``kind`` and set of chain numbers (:func:`chain_key`): a
+    deterministic function of those numbers gives the same value for every chain that has them.
+    An exception (a chain ``make`` refuses, its message naming this chain) is not kept."""
+    key = (kind, chain_key(chain))
+    out = _VALUES.get(key)
+    if out is None:
+        out = make(chain)
+        if len(_VALUES) >= MAX_VALUES:
+            _VALUES.clear()
+        _VALUES[key] = out
+    return out
 
 
 def lit(v: float) -> str:
@@ -40,4 +81,4 @@ def compiled(key: Hashable, source: Callable[[], str], names: tuple[str, ...], e
     return out
 
 
-__all__ = ["compiled", "lit", "MAX_COMPILED"]
+__all__ = ["by_value", "chain_key", "compiled", "lit", "MAX_COMPILED", "MAX_VALUES"]

@@ -24,7 +24,7 @@ from typing import Literal, overload
 import numpy as np
 
 from .chain import Chain
-from .codegen import compiled, lit
+from .codegen import by_value, compiled, lit
 from .tolerances import CHECK_POS_TOL_M, CHECK_ROT_TOL_RAD, TWIST_SNAP_TOL
 from .transforms import as_float_array
 
@@ -164,7 +164,12 @@ def fk_single(chain_lists, q) -> list[list[float]]:
 
 @lru_cache(maxsize=128)
 def scalar_constants(chain: Chain) -> tuple:
-    """The chain as plain floats for :func:`fk_single`."""
+    """The chain as plain floats for :func:`fk_single` (once per set of chain numbers,
+    :func:`kinematics.codegen.by_value`)."""
+    return by_value("scalar_constants", chain, _scalar_constants)
+
+
+def _scalar_constants(chain: Chain) -> tuple:
     M = chain.joint_map
     couple = tuple((j, i, float(M[j, i])) for j in range(6) for i in range(j) if M[j, i] != 0)
     ca = [_clean(np.cos(x)) for x in chain.alpha]
@@ -183,10 +188,12 @@ def fk_check_single(chain: Chain, q, valid, T) -> list[bool]:
     Returns, per branch, ``|dp|^2 <= CHECK_POS_TOL_M^2`` and every rotation entry within
     ``CHECK_ROT_TOL_RAD``, the tests of :func:`fk_check`.
 
-    Runs the chain's own straight-line code (:func:`_fk_check_code`, compiled once per chain):
-    the recursion of :func:`_frames_single` with the chain's constants as literals and its
-    loops unrolled, the same operations on the same values in the same order, so the same
-    floats and flags (``tests/kinematics/test_single_reference.py`` holds it to the loop).
+    Runs the chain's own straight-line code (:func:`_fk_check_code`, compiled once per set of
+    constants): the D-H recursion of the loop it replaced (kept in
+    ``tests/kinematics/_single_reference.py``) with the chain's constants as literals and the
+    loops unrolled, the same operations on the same values in the same order but for terms
+    that are exactly zero, so the same flags (``tests/kinematics/test_single_reference.py``
+    holds it to the loop, also on both sides of the tolerances).
     """
     fn, tool = _fk_check_fn(chain)
     return fn(q, valid, T, tool)
@@ -250,13 +257,13 @@ def _lin(terms) -> float | str:
 
 
 def _fk_check_code(T0, b, off, a, ca_l, sa_l, sign, couple, pattern) -> str:
-    """The source of ``check(q, valid, T) -> list[bool]``: :func:`fk_check_single` for
-    ``chain``, written out. Each value is the one :func:`_frames_single` (or the loop's residual
-    and tests) computes, with the chain's constants as literals and every sum through
-    :func:`_lin`: constants folded, terms with a constant factor 0 dropped (which can change
-    only the sign of a zero, and the tests take absolute values and squares), products by +-1
-    left out, a negation carried as the sign of the terms that use it (``x + s * (-y)`` is
-    ``x - s * y`` exactly); the remaining operations in the loop's order, so the same flags. Locals are
+    """The source of ``check(q, valid, T, tool) -> list[bool]``: :func:`fk_check_single`
+    written out for one chain. Each value is the one the loop's D-H step (or its residual and
+    tests) computes, with the chain's constants as literals and every sum through :func:`_lin`:
+    constants folded, terms with a constant factor 0 dropped (which can change only the sign of
+    a zero, and the tests take absolute values and squares), products by +-1 left out, a
+    negation carried as the sign of the terms that use it (``x + s * (-y)`` is ``x - s * y``
+    exactly); the remaining operations in the loop's order, so the same flags. Locals are
     versioned per joint (``x0_3``: x0 after joint 3), as the loop's tuple assignments read the
     values before the step. The arguments are :func:`scalar_constants` as tuples, the tool's
     ``T_flange_tcp`` but for ``pattern`` (its 12 upper entries row by row, 0.0 or +-1.0 where the
@@ -278,13 +285,14 @@ def _fk_check_code(T0, b, off, a, ca_l, sa_l, sign, couple, pattern) -> str:
 
     head = ["def check(q, valid, T, tool, cos=cos, sin=sin):",
             "    (g00, g01, g02, g03), (g10, g11, g12, g13), (g20, g21, g22, g23) = T[0], T[1], T[2]",
-            f"    {''.join(f'tl{i}, ' for i in range(n_tool))}= tool" if n_tool else "    pass",
             "    arms = {}",
             "    out = [True] * len(valid)",
             "    for k in range(len(valid)):",
             "        if not valid[k]:",
             "            continue",
             "        q0, q1, q2, q3, q4, q5 = q[6 * k:6 * k + 6]"]
+    if n_tool:
+        head.insert(2, f"    {''.join(f'tl{i}, ' for i in range(n_tool))}= tool")
     lines += head
     I8 = " " * 8
     th = []
@@ -353,33 +361,6 @@ def _fk_check_code(T0, b, off, a, ca_l, sa_l, sign, couple, pattern) -> str:
     lines.append(f"{I8}    out[k] = False")
     lines.append("    return out")
     return "\n".join(lines) + "\n"
-
-
-def _frames_single(F, b, a, ca_l, sa_l, th, j0, j1, cos, sin):
-    """The frame ``F`` after D-H rows ``j0..j1-1`` (:func:`fk_single`'s recursion): ``F`` is
-    the 12 floats ``x, y, z, p`` or the 4x4 nested list of a transform; returns the 12 floats."""
-    if len(F) == 12:
-        x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2 = F
-    else:
-        (x0, y0, z0, p0), (x1, y1, z1, p1), (x2, y2, z2, p2) = F[0][:4], F[1][:4], F[2][:4]
-    for i in range(j0, j1):
-        c, s = cos(th[i]), sin(th[i])
-        ca, sa, bi, ai = ca_l[i], sa_l[i], b[i], a[i]
-        if bi:
-            p0, p1, p2 = p0 + bi * z0, p1 + bi * z1, p2 + bi * z2
-        xn0, xn1, xn2 = c * x0 + s * y0, c * x1 + s * y1, c * x2 + s * y2
-        r0, r1, r2 = c * y0 - s * x0, c * y1 - s * x1, c * y2 - s * x2
-        if not ca:   # a twist of +-90 deg (the snapped cos is exactly 0): the same values, fewer terms
-            y0, y1, y2, z0, z1, z2 = sa * z0, sa * z1, sa * z2, -sa * r0, -sa * r1, -sa * r2
-        elif not sa:
-            y0, y1, y2, z0, z1, z2 = ca * r0, ca * r1, ca * r2, ca * z0, ca * z1, ca * z2
-        else:
-            y0, y1, y2 = ca * r0 + sa * z0, ca * r1 + sa * z1, ca * r2 + sa * z2
-            z0, z1, z2 = ca * z0 - sa * r0, ca * z1 - sa * r1, ca * z2 - sa * r2
-        x0, x1, x2 = xn0, xn1, xn2
-        if ai:
-            p0, p1, p2 = p0 + ai * x0, p1 + ai * x1, p2 + ai * x2
-    return (x0, x1, x2, y0, y1, y2, z0, z1, z2, p0, p1, p2)
 
 
 def fk(robot, q) -> np.ndarray:

@@ -118,9 +118,7 @@ def check_pose_single(T, name: str, tol: float) -> str | None:
     if (ntol <= n_a <= tol and ntol <= n_b <= tol and ntol <= n_c <= tol and ntol <= d_ab <= tol
             and ntol <= d_ac <= tol and ntol <= d_bc <= tol and ntol <= det - 1.0 <= tol):
         return None
-    err = max(abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0), abs(b0 * b0 + b1 * b1 + b2 * b2 - 1.0),
-              abs(c0 * c0 + c1 * c1 + c2 * c2 - 1.0), abs(a0 * b0 + a1 * b1 + a2 * b2),
-              abs(a0 * c0 + a1 * c1 + a2 * c2), abs(b0 * c0 + b1 * c1 + b2 * c2), abs(det - 1.0))
+    err = max(abs(n_a), abs(n_b), abs(n_c), abs(d_ab), abs(d_ac), abs(d_bc), abs(det - 1.0))
     if err > tol:
         return (f"{name}: rotation is not orthonormal with det +1 (max deviation {err:.3g}, det = {det:.9g}; "
                 f"tolerance {tol:g})")

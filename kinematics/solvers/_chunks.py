@@ -8,6 +8,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..codegen import by_value
 from ..errors import KinematicsError
 from ..joint_map import joint_map_of
 from ..tolerances import ORTHONORMAL_TOL
@@ -118,10 +119,12 @@ def single_refs(chain, JM, q_ref, joints: tuple[int, ...]) -> tuple[float, ...]:
 
 
 def solver_constants(chain, key: str, make: Callable):
-    """``(make(chain), joint_map_of(chain))``, computed once per chain and kept on the frozen
-    chain under ``key`` (like a ``cached_property``): a solver's constants and joint map."""
+    """``(make(chain), joint_map_of(chain))``, computed once per set of chain numbers
+    (:func:`kinematics.codegen.by_value`: a chain with another tool object but the same numbers,
+    as the service builds per request, reuses them) and kept on the frozen chain under ``key``
+    (like a ``cached_property``): a solver's constants and joint map."""
     consts = chain.__dict__.get(key)
     if consts is None:
-        consts = (make(chain), joint_map_of(chain))
+        consts = by_value(key, chain, lambda c: (make(c), joint_map_of(c)))
         object.__setattr__(chain, key, consts)
     return consts

@@ -6,6 +6,14 @@ a single pose through it takes ~300 us. :func:`ik_single` follows the batched co
 order, same singularity policy) with ``math`` instead of numpy, for ~10 us.
 ``tests/kinematics/test_ik_solvers.py`` checks the two paths against each other on random and singular
 poses.
+
+The controller joints of each arm branch (wrap, shift into the limits, the flipped wrist) are
+the chain's own straight-line code, written out once per joint map (:func:`_fast_branch_code`
+for :func:`ik_single`, :func:`_branch_code` for :func:`ik_single_batched`, compiled by
+:func:`kinematics.codegen.compiled`): each kernel's own per-joint operations with the choices
+that depend only on constants made once, one call per branch instead of one or three per
+joint. ``tests/kinematics/test_single_reference.py`` holds both kernels to the code they
+replaced, bit for bit.
 """
 
 from __future__ import annotations

@@ -250,3 +250,22 @@ def test_one_pose_constructor_is_init():
     assert type(a) is type(b) and a.__dict__.keys() == b.__dict__.keys()
     assert all(a.__dict__[k] is b.__dict__[k] or a.__dict__[k] == b.__dict__[k] for k in a.__dict__)
     assert a.labels is b.labels and a.K == b.K and a.fixed_slots == b.fixed_slots
+
+
+def test_constants_are_kept_by_the_chains_numbers():
+    """A new chain with the same numbers (the service's ``with_tool`` per request) gets the
+    constants derived for the first one; another tool gets its own; the answers are the old ones."""
+    from kinematics.codegen import chain_key
+    from kinematics.fk import scalar_constants
+    from kinematics.solvers.spherical import _constants
+    robot = load("kuka_kr6_r700_sixx")
+    a, b, c = robot.with_tool(tool_length_mm=50.0), robot.with_tool(tool_length_mm=50.0), robot.with_tool(tool_length_mm=60.0)
+    assert a.chain is not b.chain and chain_key(a.chain) == chain_key(b.chain) != chain_key(c.chain)
+    assert _constants(a.chain) is _constants(b.chain) and _constants(a.chain) is not _constants(c.chain)
+    assert scalar_constants(a.chain) is scalar_constants(b.chain) and scalar_constants(c.chain) != scalar_constants(a.chain)
+    T = kinematics.fk(c, np.full(6, 0.3))
+    for r in (a, b, c):
+        new = kinematics.ik(r, T, check=True)
+        old = ref.ik_one(r, T, check=True)
+        assert_identical(new, old)
+        assert_same_variants(kinematics.variants(r, new), ref.variants_one(r, old))
