@@ -21,7 +21,8 @@ says skipped.
 
 The single-pose rows alone: ``--single`` (CPU time, ``time.process_time``, best of N, each row
 also as a ratio to ``np.add`` of two 6-vectors timed in the same run; the ``/v1/ik`` computation
-split into ``ik(T, check=True)``, ``variants`` and the FK guard, and beside it the whole
+split into ``ik(T, check=True)``, ``variants`` and the FK guard; the same on a new chain per
+call, as the endpoint builds one per request that gives a tool; and beside it the whole
 ``ik_view`` and the endpoint's work in process (the request model, the route function, the
 JSON body as FastAPI builds it; no HTTP), to show the share of what it does around the
 computation). ``--single --base-tree DIR`` runs these rows
@@ -196,6 +197,8 @@ SINGLE_ROWS = (("ik", "single-pose ik(T) (sixr ik)"),
                ("check", "  of which ik(T, check=True)"),
                ("guard", "  of which the FK guard (fk_check_single)"),
                ("variants", "  of which variants(robot, sol)"),
+               ("fresh", "the same, a new chain per call (with_tool)"),
+               ("with_tool", "  of which RobotSpec.with_tool alone"),
                ("view", "planner.views.ik_view (answer as a dict)"),
                ("http", "/v1/ik endpoint: model + route + JSON body"))
 
@@ -231,6 +234,15 @@ def single_rows(robot, quick: bool) -> dict[str, float]:
            "guard": per_pose(guard, m),
            "variants": per_pose(lambda i: kinematics.variants(robot, sols[i]), m),
            "view": per_pose(lambda i: ik_view(robot, Ts[i]), 1)}
+    # the endpoint builds a new chain per request that gives a tool (library_robot -> with_tool)
+    tool = dict(tool_length_mm=robot.tool_length_m * 1e3) if robot.tool_length_m is not None else \
+        dict(T_flange_tcp=robot.chain.T_flange_tcp)
+
+    def fresh(i):
+        r = robot.with_tool(**tool)
+        kinematics.variants(r, kinematics.ik(r, Ts[i], check=True))
+    out["fresh"] = per_pose(fresh, m)
+    out["with_tool"] = per_pose(lambda i: robot.with_tool(**tool), m)
     try:
         from fastapi.encoders import jsonable_encoder
         from fastapi.responses import JSONResponse
