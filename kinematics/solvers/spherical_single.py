@@ -193,17 +193,6 @@ def _coupled_arm(JM, q1, t2, t3):
 
 
 
-def _wrap(d: float, lo_b: float, hi_b: float) -> float:
-    """:func:`kinematics.joint_map.map_joint`'s wrap of one value that lies in ``[lo_b, hi_b]``."""
-    if -3.0 * PI < lo_b and hi_b <= 3.0 * PI:
-        if hi_b > PI and d > PI:
-            d = d - TWO_PI
-        if lo_b <= -PI and d <= -PI:
-            d = d + TWO_PI
-        return d
-    return d - TWO_PI * math.ceil((d - PI) * (1.0 / TWO_PI))
-
-
 def _limit(q: float, kind: int, lo: float, hi: float) -> tuple[float, bool]:
     """:func:`kinematics.joint_map.limit_joint` of one value, the same arithmetic."""
     if kind == 0:
@@ -237,10 +226,11 @@ def _bounds(JM, phi: float):
 
 def _map_lines(JM, j: int, src: str, q: str, ok: str, bnd, pre: list[str] | None = None) -> list[str]:
     """Source lines that map the D-H angle ``src`` of joint ``j`` to the controller joint ``q``
-    and its in-limits flag ``ok``: ``arm_joint`` / the wrist loop of :func:`ik_single_batched`
-    written out for one joint (its offset, coupling terms ``pre``, sign, :func:`_wrap` on the
-    range ``bnd`` (None: the general formula) and :func:`_limit` of its kind), the same operations
-    in the same order."""
+    and its in-limits flag ``ok`` as the batched solver maps it (the per-joint code that
+    :func:`ik_single_batched` ran before, kept in ``tests/kinematics/_single_reference.py``),
+    written out for one joint: its offset, coupling terms ``pre``, sign, ``map_joint``'s wrap on
+    the range ``bnd`` (None: the general formula) and :func:`_limit` of its kind, the same
+    operations in the same order."""
     off, sg, kind = JM.offset_list[j], JM.sign_list[j], JM.kind[j]
     lo, hi = lit(JM.lo_list[j]), lit(JM.hi_list[j])
     out = [f"d = {src} - {lit(off)}" if off else f"d = {src}"]
