@@ -130,6 +130,32 @@ def plain_ruckig_loop(robot, path: np.ndarray, fj: np.ndarray, dt: float) -> flo
     return total
 
 
+def plain_ruckig_passing_loop(robot, path: np.ndarray, v: np.ndarray, fj: np.ndarray, dt: float) -> float:
+    """:func:`plain_ruckig_loop` through given passing velocities ``v`` (W + 1, 6): what a blended
+    ptp law cannot do without, each move from ``v[i]`` to ``v[i + 1]`` with ruckig's discrete
+    duration where it does not start and end at rest (as :func:`planner.timing.ptp.time_ptp`
+    times it), nothing else. Returns the sum of the durations."""
+    from ruckig import DurationDiscretization, InputParameter, Ruckig, Synchronization
+    from ruckig import Trajectory as RTrajectory
+    otg, inp, tr = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
+    inp.synchronization = Synchronization.Phase
+    zero = [0.0] * 6
+    vel, acc, jerk = (np.asarray(x) for x in (robot.max_vel, robot.max_acc, robot.max_jerk))
+    total = 0.0
+    for i in range(len(path) - 1):
+        s = fj[i] / 100.0
+        inp.current_position, inp.target_position = path[i].tolist(), path[i + 1].tolist()
+        inp.current_velocity, inp.target_velocity = v[i].tolist(), v[i + 1].tolist()
+        inp.current_acceleration = inp.target_acceleration = zero
+        inp.duration_discretization = (DurationDiscretization.Continuous if not (v[i].any() or v[i + 1].any())
+                                       else DurationDiscretization.Discrete)
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = (vel * s).tolist(), (acc * s * s).tolist(), \
+            (jerk * s ** 3).tolist()
+        otg.calculate(inp, tr)
+        total += tr.duration
+    return total
+
+
 def plain_toppra(robot, path: np.ndarray, fj: np.ndarray):
     """toppra alone on the smooth law's problem: the same spline, grid, velocity, acceleration and
     torque limits (first margin), torques from pinocchio's RNEA one point at a time, as toppra's
@@ -176,8 +202,9 @@ def speed_rows(n: int, reps: int = 7) -> None:
     """Issue 17: the time laws against their bare engines on the grid job's selected path, in the
     same run (best of ``reps``, law and baseline alternating): (a) ``time_ptp`` (pl = 0, and
     blended at the job's pl; sampling included, verification not) against
-    :func:`plain_ruckig_loop` (the rest-to-rest loop, for both rows); target <= 5x.
-    (b) ``time_path(mode="smooth")`` with torque limits (sampling and verification included)
+    :func:`plain_ruckig_loop` (the rest-to-rest loop, for both rows); target <= 5x; and the
+    blended one against :func:`plain_ruckig_passing_loop` through its own passing velocities
+    (ruckig's share of it). (b) ``time_path(mode="smooth")`` with torque limits (sampling and verification included)
     against :func:`plain_toppra`; target <= 1.3x."""
     from planner.timing.ptp import time_ptp
     rep = run_selection(parse_job(grid_job(n)), "paper")
@@ -190,6 +217,14 @@ def speed_rows(n: int, reps: int = 7) -> None:
         _, t, t_loop = paired(lambda plv=plv: time_ptp(robot, path, fj, plv, 0.004),
                               lambda: plain_ruckig_loop(robot, path, fj, 0.004), reps)
         print(f"{label:<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} {t / t_loop:>6.1f}x  <= 5x")
+    # the blended law against ruckig alone through the same passing velocities (the law's own)
+    from planner.timing.limits import move_limits
+    from planner.timing.ptp import passing_velocities, stop_durations
+    limits = [move_limits(robot, float(f)) for f in fj]
+    v = passing_velocities(path, stop_durations(robot, path[:-1], path[1:], fj, 0.004), limits, pl)
+    _, t, t_loop = paired(lambda: time_ptp(robot, path, fj, pl, 0.004),
+                          lambda: plain_ruckig_passing_loop(robot, path, v, fj, 0.004), reps)
+    print(f"{'time_ptp blended / ruckig through its v':<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} {t / t_loop:>6.1f}x  (ruckig's own share)")
     tr, t_smooth, t_plain = paired(lambda: time_path(robot, path, fj, pl, mode="smooth"),
                                    lambda: plain_toppra(robot, path, fj), max(2, reps // 2))
     print(f"{'smooth+torque (verified) / plain toppra':<44} {t_smooth * 1e3:>8.2f} {t_plain * 1e3:>12.2f} "
