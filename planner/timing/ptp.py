@@ -23,7 +23,7 @@ from ..errors import TimingError
 from ..registry import BLENDS
 from .limits import MoveLimits, move_limits, pl_fraction
 from .stop_time import CEIL_SLACK, stretched_stop_durations
-from .trajectory import PhaseSegment, Trajectory, phase_segment, profile_values, sample_segments, with_row
+from .trajectory import PhaseSegment, Trajectory, batch_rows, phase_segment, profile_values, sample_segments
 
 if TYPE_CHECKING:
     from .linear import LinearSegment
@@ -209,9 +209,8 @@ class _Segments:
                 sel = np.array(stretched)
                 for cols, op, k in ops:
                     X[sel, :, cols] = op(X[sel, :, cols], k)
-        T, J, Pp, V, A = X[:, :, :7], X[:, :, 7:14], X[:, :, 14:22], X[:, :, 22:30], X[:, :, 30:38]
-        for r, (key, _, duration, _) in enumerate(self.rows):
-            out[key] = with_row(PhaseSegment(duration=duration, t=T[r], j=J[r], p=Pp[r], v=V[r], a=A[r]), X, r)
+        for (key, _, _, _), seg in zip(self.rows, batch_rows(X, [row[2] for row in self.rows])):
+            out[key] = seg
         return out
 
 

@@ -18,7 +18,7 @@ class PhaseSegment:
     phases end (before ``duration``) it holds its final state.
 
     A segment whose arrays are views of row ``r`` of a batch ``X`` (R, n, 38) in
-    :func:`profile_values`' layout may carry ``_batch = X, _row = r`` (:func:`with_row`; not fields,
+    :func:`profile_values`' layout may carry ``_batch = X, _row = r`` (:func:`batch_rows`; not fields,
     so :func:`dataclasses.replace` and :meth:`stretched`, which make other arrays, drop it):
     :class:`PhaseStack` then views consecutive rows of one batch instead of copying them."""
 
@@ -143,16 +143,26 @@ def profile_array(traj):
     return np.array(flat, dtype=float).reshape(-1, 38)
 
 
-def with_row(seg: PhaseSegment, X: np.ndarray, r: int) -> PhaseSegment:
-    """``seg``, marked as row ``r`` of the batch ``X`` its arrays are views of (the class
-    docstring)."""
-    object.__setattr__(seg, "_batch", X)     # (two attributes: a tuple holding an array would be one
-    object.__setattr__(seg, "_row", r)       # more object for the cyclic GC to track per move)
-    return seg
+def batch_rows(X: np.ndarray, durations) -> list[PhaseSegment]:
+    """The PhaseSegments of the rows of the batch ``X`` (R, n, 38) in :func:`profile_values`'
+    layout (``durations[r]`` each), as views, each marked as its row (``_batch``, ``_row``: the
+    class docstring). Built without the frozen dataclass's ``__init__``, whose six
+    ``object.__setattr__`` calls and the two marks cost 3.4 us a move against about 1 us (a ptp
+    plan makes one per move): the same attributes (tested)."""
+    T, J, Pp, V, A = X[:, :, :7], X[:, :, 7:14], X[:, :, 14:22], X[:, :, 22:30], X[:, :, 30:38]
+    out = []
+    for r, d in enumerate(durations):
+        seg = _NEW(PhaseSegment)
+        seg.__dict__.update(duration=d, t=T[r], p=Pp[r], v=V[r], a=A[r], j=J[r], _batch=X, _row=r)
+        out.append(seg)
+    return out
+
+
+_NEW = object.__new__
 
 
 def _rows_of_one_batch(segments, X: np.ndarray) -> bool:
-    """Whether ``segments`` are consecutive rows of the batch ``X`` (:func:`with_row`), checked in
+    """Whether ``segments`` are consecutive rows of the batch ``X`` (:func:`batch_rows`), checked in
     C-level loops (a Python loop over the segments cost 2 us each)."""
     S = len(segments)
     batches = set(map(id, map(getattr, segments, repeat("_batch", S), repeat(None, S))))

@@ -411,6 +411,30 @@ def test_phase_stack_views_consecutive_rows_of_a_batch_and_copies_otherwise():
             assert np.array_equal(g, r)
 
 
+def test_batch_rows_are_the_segments_the_dataclass_makes():
+    """batch_rows builds each row's PhaseSegment without the dataclass's __init__: the same
+    fields (views of the row), still frozen, and dataclasses.replace drops the batch marks."""
+    import dataclasses
+    from planner.timing.trajectory import batch_rows
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(5, 6, 38))
+    durations = [0.1, 0.2, 0.3, 0.4, 0.5]
+    segs = batch_rows(X, durations)
+    for r, seg in enumerate(segs):
+        ref = PhaseSegment(duration=durations[r], t=X[r, :, :7], j=X[r, :, 7:14], p=X[r, :, 14:22],
+                           v=X[r, :, 22:30], a=X[r, :, 30:38])
+        assert seg.duration == ref.duration
+        for f in dataclasses.fields(PhaseSegment):
+            if f.name != "duration":
+                got, want = getattr(seg, f.name), getattr(ref, f.name)
+                assert got.shape == want.shape and np.array_equal(got, want) and np.shares_memory(got, X[r])
+        assert repr(seg) == repr(ref)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            seg.t = X[r, :, :7]
+        assert getattr(dataclasses.replace(seg, p=seg.p.copy()), "_batch", None) is None
+    assert PhaseStack(segs).t.base is not None and np.shares_memory(PhaseStack(segs).p, X)
+
+
 def test_a_brake_pre_phase_needs_a_start_beyond_the_velocity_limit():
     """The assumption behind may_brake (the blended moves' brake check skipped): from zero
     acceleration, ruckig brakes first only when a joint starts faster than its limit. Starts
