@@ -225,13 +225,21 @@ def may_brake(v0: np.ndarray, vel: np.ndarray) -> np.ndarray:
     return (np.abs(v0) > vel).any(axis=-1)
 
 
+def _row_lists(a: np.ndarray, block: int = 512):
+    """The rows of ``a`` as lists of floats, converted a block at a time: one ``tolist`` a block,
+    and at most ``block`` of them alive (a list per row of a 10,000-waypoint path at once, twice,
+    was 20,000 objects for the cyclic GC to track: one more full collection, 0.1-0.17 s)."""
+    for b in range(0, len(a), block):
+        yield from a[b:b + block].tolist()
+
+
 def _stop_segments(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> list[PhaseSegment]:
     """``ruckig_segment(q_from[n], 0, q_to[n], 0, limits[n], dt)`` for every n, the same numbers,
     converted together (:class:`_Segments`)."""
     batch = _Segments(dt, len(q_from))
-    q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
-    for n in range(len(q_from)):       # (row by row: no 2 lists a move alive at once, see _blended)
-        batch.add(n, _calculate(q_from[n].tolist(), _ZERO6, q_to[n].tolist(), _ZERO6, limits[n], dt, None, False), True)
+    rows = zip(_row_lists(np.asarray(q_from, dtype=float)), _row_lists(np.asarray(q_to, dtype=float)))
+    for n, (a, b) in enumerate(rows):
+        batch.add(n, _calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False), True)
     made = batch.segments()
     return [made[n] for n in range(len(q_from))]
 
@@ -293,9 +301,9 @@ def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimit
 def _ruckig_stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimits], dt: float) -> np.ndarray:
     """:func:`stop_durations` by ruckig, move by move, with each move's limits given."""
     out = np.empty(len(q_from))
-    q_from, q_to = np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)
-    for n in range(len(q_from)):
-        d = float(_calculate(q_from[n].tolist(), _ZERO6, q_to[n].tolist(), _ZERO6, limits[n], dt, None, False).duration)
+    rows = zip(_row_lists(np.asarray(q_from, dtype=float)), _row_lists(np.asarray(q_to, dtype=float)))
+    for n, (a, b) in enumerate(rows):
+        d = float(_calculate(a, _ZERO6, b, _ZERO6, limits[n], dt, None, False).duration)
         k = _whole_periods(d, dt)
         out[n] = float(k * dt) if k > 0 else d
     return out
@@ -429,18 +437,14 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     batch = _Segments(dt, W)
     # (a blend rejected below only stops a move's end: the flags stay safe, reading brakes is)
     brakes = may_brake(v[:-1], np.array([lim.vel for lim in limits])).tolist()
-    # each state as a list when its move comes (two lists a waypoint alive at once would be 20,000
-    # tracked objects at 10,000 waypoints: a full collection of the cyclic GC, 0.1-0.17 s); a
-    # state at rest as _ZERO6 itself (:func:`_calculate` then sets no zero again)
-    moving = v.any(axis=1).tolist()
-
-    def vel(k):
-        return v[k].tolist() if moving[k] else _ZERO6
-
-    q_next, v_next = q_path[0].tolist(), vel(0)
+    # the states as lists a block at a time (:func:`_row_lists`); a state at rest as _ZERO6 itself
+    # (:func:`_calculate` then sets no zero again)
+    qs = _row_lists(q_path)
+    vs = (row if moving else _ZERO6 for row, moving in zip(_row_lists(v), v.any(axis=1).tolist()))
+    q_next, v_next = next(qs), next(vs)
     for i in range(W):
         q_prev, v_prev = q_next, v_next
-        q_next, v_next = q_path[i + 1].tolist(), vel(i + 1)
+        q_next, v_next = next(qs), next(vs)
         if i in lines:
             batch.done[i] = stop[i]
             continue
