@@ -36,6 +36,23 @@ class MoveLimits:
     jerk: np.ndarray  # (6,) rad/s^3
 
 
+def limit_arrays(limits, fields=("vel", "acc", "jerk")) -> tuple:
+    """``np.array([getattr(x, f) for x in limits])`` (W, 6) for each of ``fields``, the same
+    arrays, from one row per distinct limits object (a plan has one per feed: stacking 200 rows
+    three times over cost 0.2-0.4 ms of a 9 ms blended ptp law of 200 moves)."""
+    slot: dict[int, int] = {}
+    distinct: list[MoveLimits] = []
+    rows = []
+    for x in limits:
+        k = slot.get(id(x))
+        if k is None:
+            k = slot[id(x)] = len(distinct)
+            distinct.append(x)
+        rows.append(k)
+    take = np.array(rows, dtype=np.intp)
+    return tuple(np.array([getattr(x, f) for x in distinct])[take] for f in fields)
+
+
 def move_limits(robot, fj: float) -> MoveLimits:
     """Limits of one move at joint feed ``fj`` percent (0 < fj <= 100)."""
     if not 0.0 < fj <= 100.0:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import TimingError
 from ..registry import BLENDS
-from .limits import MoveLimits, move_limits, pl_fraction
+from .limits import MoveLimits, limit_arrays, move_limits, pl_fraction
 from .stop_time import CEIL_SLACK, stretched_stop_durations
 from .trajectory import PhaseSegment, Trajectory, batch_rows, phase_segment, profile_values, sample_segments
 
@@ -290,7 +290,7 @@ def _stop_durations(q_from: np.ndarray, q_to: np.ndarray, limits: list[MoveLimit
     """:func:`stop_durations` (closed form) with each move's limits given."""
     if not len(q_from):
         return np.empty(0)
-    v, a, j = (np.array([getattr(x, f) for x in limits]) for f in ("vel", "acc", "jerk"))
+    v, a, j = limit_arrays(limits)
     out, amb = stretched_stop_durations(q_to - q_from, v, a, j, dt)
     if amb.any():
         k = np.flatnonzero(amb)
@@ -328,7 +328,7 @@ def passing_velocities(q_path: np.ndarray, durations_stop: np.ndarray, limits: l
     m_in = d_in / dur[:-1, None]
     m_out = d_out / dur[1:, None]
     same = np.sign(d_in) * np.sign(d_out) > 0
-    vel, acc = np.array([x.vel for x in limits]), np.array([x.acc for x in limits])
+    vel, acc = limit_arrays(limits, ("vel", "acc"))
     speed = np.minimum(np.abs(m_in), np.abs(m_out))
     speed = np.minimum(speed, f[:, None] * np.minimum(vel[:-1], vel[1:]))
     speed = np.minimum(speed, np.sqrt(2 * acc[:-1] * np.abs(d_in)))
@@ -436,7 +436,7 @@ def _blended(q_path, v, limits, dt, notes, stop, lines) -> tuple[list, list]:
     W = len(q_path) - 1
     batch = _Segments(dt, W)
     # (a blend rejected below only stops a move's end: the flags stay safe, reading brakes is)
-    brakes = may_brake(v[:-1], np.array([lim.vel for lim in limits])).tolist()
+    brakes = may_brake(v[:-1], limit_arrays(limits, ("vel",))[0]).tolist()
     # the states as lists a block at a time (:func:`_row_lists`); a state at rest as _ZERO6 itself
     # (:func:`_calculate` then sets no zero again)
     qs = _row_lists(q_path)

@@ -37,7 +37,7 @@ import math
 import numpy as np
 
 from ..errors import PlanningError
-from .limits import move_limits
+from .limits import limit_arrays, move_limits
 from .trajectory import PhaseSegment, PhaseStack, SmoothSegment, Trajectory, const_accel_eval
 
 #: relative slack on velocity / acceleration / jerk limits (float round-off of the profiles)
@@ -191,8 +191,7 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
         if f not in by_fj:
             by_fj[f] = move_limits(robot, f)
         lims.append(by_fj[f])
-    L = {"vel": np.array([x.vel for x in lims]), "acc": np.array([x.acc for x in lims]),
-         "jerk": np.array([x.jerk for x in lims])}
+    L = dict(zip(("vel", "acc", "jerk"), limit_arrays(lims)))
     m_lo = np.minimum(bounds[:-1], near_lo[:-1])
     m_hi = np.maximum(bounds[1:], near_hi[1:])
     used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}

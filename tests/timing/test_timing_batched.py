@@ -435,6 +435,20 @@ def test_batch_rows_are_the_segments_the_dataclass_makes():
     assert PhaseStack(segs).t.base is not None and np.shares_memory(PhaseStack(segs).p, X)
 
 
+def test_limit_arrays_are_the_stacked_rows():
+    """limit_arrays against stacking every move's limits: the same arrays, with shared and
+    distinct limits objects in any order (and none)."""
+    from planner.timing.limits import limit_arrays
+    robot = load("ur5e")
+    a, b = move_limits(robot, 30.0), move_limits(robot, 80.0)
+    for limits in ([a] * 5, [a, b, a, b, b, move_limits(robot, 30.0)], [b], []):
+        got = limit_arrays(limits)
+        for g, f in zip(got, ("vel", "acc", "jerk")):
+            ref = np.array([getattr(x, f) for x in limits])
+            assert g.shape == ref.shape and np.array_equal(g, ref)
+        assert limit_arrays(limits, ("acc",))[0].tobytes() == got[1].tobytes()
+
+
 def test_a_brake_pre_phase_needs_a_start_beyond_the_velocity_limit():
     """The assumption behind may_brake (the blended moves' brake check skipped): from zero
     acceleration, ruckig brakes first only when a joint starts faster than its limit. Starts
