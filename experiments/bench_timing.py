@@ -107,17 +107,24 @@ def main(argv=None) -> int:
     return 0
 
 
-def plain_ruckig_loop(robot, path: np.ndarray, fj: np.ndarray, dt: float) -> float:
-    """The floor a ptp time law can reach: one Ruckig object, one rest-to-rest phase-synchronised
-    ``calculate`` per move on the same points and limits, nothing else (no profiles read, no
-    sampling, no verification). Returns the sum of the durations."""
+def _plain_ruckig(robot, dt: float):
+    """The plain loops' ruckig objects (one Ruckig, input with phase synchronisation, trajectory),
+    ruckig's DurationDiscretization and the robot's velocity, acceleration and jerk limits."""
     from ruckig import DurationDiscretization, InputParameter, Ruckig, Synchronization
     from ruckig import Trajectory as RTrajectory
     otg, inp, tr = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
     inp.synchronization = Synchronization.Phase
-    inp.duration_discretization = DurationDiscretization.Continuous
+    limits = tuple(np.asarray(x) for x in (robot.max_vel, robot.max_acc, robot.max_jerk))
+    return otg, inp, tr, DurationDiscretization, limits
+
+
+def plain_ruckig_loop(robot, path: np.ndarray, fj: np.ndarray, dt: float) -> float:
+    """The floor a ptp time law can reach: one Ruckig object, one rest-to-rest phase-synchronised
+    ``calculate`` per move on the same points and limits, nothing else (no profiles read, no
+    sampling, no verification). Returns the sum of the durations."""
+    otg, inp, tr, modes, (vel, acc, jerk) = _plain_ruckig(robot, dt)
+    inp.duration_discretization = modes.Continuous
     zero = [0.0] * 6
-    vel, acc, jerk = (np.asarray(x) for x in (robot.max_vel, robot.max_acc, robot.max_jerk))
     total = 0.0
     for i in range(len(path) - 1):
         s = fj[i] / 100.0
@@ -135,20 +142,15 @@ def plain_ruckig_passing_loop(robot, path: np.ndarray, v: np.ndarray, fj: np.nda
     ptp law cannot do without, each move from ``v[i]`` to ``v[i + 1]`` with ruckig's discrete
     duration where it does not start and end at rest (as :func:`planner.timing.ptp.time_ptp`
     times it), nothing else. Returns the sum of the durations."""
-    from ruckig import DurationDiscretization, InputParameter, Ruckig, Synchronization
-    from ruckig import Trajectory as RTrajectory
-    otg, inp, tr = Ruckig(6, dt), InputParameter(6), RTrajectory(6)
-    inp.synchronization = Synchronization.Phase
+    otg, inp, tr, modes, (vel, acc, jerk) = _plain_ruckig(robot, dt)
     zero = [0.0] * 6
-    vel, acc, jerk = (np.asarray(x) for x in (robot.max_vel, robot.max_acc, robot.max_jerk))
     total = 0.0
     for i in range(len(path) - 1):
         s = fj[i] / 100.0
         inp.current_position, inp.target_position = path[i].tolist(), path[i + 1].tolist()
         inp.current_velocity, inp.target_velocity = v[i].tolist(), v[i + 1].tolist()
         inp.current_acceleration = inp.target_acceleration = zero
-        inp.duration_discretization = (DurationDiscretization.Continuous if not (v[i].any() or v[i + 1].any())
-                                       else DurationDiscretization.Discrete)
+        inp.duration_discretization = modes.Discrete if v[i].any() or v[i + 1].any() else modes.Continuous
         inp.max_velocity, inp.max_acceleration, inp.max_jerk = (vel * s).tolist(), (acc * s * s).tolist(), \
             (jerk * s ** 3).tolist()
         otg.calculate(inp, tr)

@@ -30,7 +30,7 @@ import os
 
 import numpy as np
 
-from .limits import MoveLimits, pl_fraction
+from .limits import MoveLimits, limit_arrays, pl_fraction
 
 
 def optimal_passing_velocities(q_path: np.ndarray, limits: list[MoveLimits], pl, warm: np.ndarray | None = None) -> np.ndarray:
@@ -49,8 +49,7 @@ def optimal_passing_velocities(q_path: np.ndarray, limits: list[MoveLimits], pl,
         return out
     dq = np.diff(q_path, axis=0)                          # (W, 6)
     dist = np.abs(dq)
-    vel = np.array([l.vel for l in limits])               # (W, 6)
-    acc = np.array([l.acc for l in limits])
+    vel, acc = limit_arrays(limits, ("vel", "acc"))        # (W, 6) each
     # which (waypoint, joint) may pass with a speed: same direction on both sides, pl > 0
     free = np.zeros((W + 1, 6), dtype=bool)
     cap = np.zeros((W + 1, 6))

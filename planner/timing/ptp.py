@@ -96,8 +96,8 @@ def _calculate(q0, v0, q1, v1, lim: MoveLimits, dt: float, a0, discrete: bool):
     ``v1`` may be ``_ZERO6`` (at rest) and ``a0`` None (zero)."""
     eng = _engine(dt)
     inp = eng.inp
-    inp.current_position = q0 if type(q0) is list else _list(q0)
-    inp.target_position = q1 if type(q1) is list else _list(q1)
+    inp.current_position = _list(q0)
+    inp.target_position = _list(q1)
     rest = eng.rest
     if v0 is _ZERO6:
         if not rest[0]:
