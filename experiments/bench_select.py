@@ -80,7 +80,13 @@ def make_ladder(robot, W: int, K: int, rng) -> Candidates:
     T = np.zeros((1, 4, 4))
     rungs = [Rung(q=q[i], branch=branch[i], sample=zeros, sin_theta5=meas[0, i], shoulder_m=meas[1, i],
                   elbow=meas[2, i], limit_margin=meas[3, i], T_base_tcp=T) for i in range(W)]
-    return Candidates(rungs=rungs)
+    out = Candidates(rungs=rungs)
+    # the rungs are consecutive slices of whole arrays, as Candidates.build leaves them: its
+    # ``flat`` is those arrays (the DP reads its batches and the path from them, as in a plan)
+    out.__dict__["flat"] = {"q": q.reshape(W * K, 6), "branch": branch.reshape(-1), "sin_theta5": meas[0].reshape(-1),
+                            "shoulder_m": meas[1].reshape(-1), "elbow": meas[2].reshape(-1),
+                            "limit_margin": meas[3].reshape(-1), "offsets": np.arange(0, W * K + 1, K)}
+    return out
 
 
 def n_edges(W: int, K: int) -> int:

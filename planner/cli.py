@@ -362,6 +362,11 @@ def cmd_serve(args) -> int:
         return refuse(f"--queue-limit: expected 0 or more waiting requests per lane, got {args.queue_limit}")
     if not 0 <= args.port <= 65535:
         return refuse(f"--port: expected 0 to 65535, got {args.port}")
+    from . import accel
+    try:
+        kernels = accel.describe()        # what the workers will do (they enable the kernels as they warm up)
+    except accel.AccelError as exc:
+        return refuse(str(exc))
     import uvicorn
 
     from .service import create_app
@@ -389,6 +394,7 @@ def cmd_serve(args) -> int:
     print(f"sixr serve: the page  {url}/" + ("?token=TOKEN (once; a cookie keeps it)" if token else ""))
     print(f"            API docs  {url}/docs (OpenAPI {url}/openapi.json)")
     print(f"            data      {os.path.abspath(args.data)} (finished jobs kept {keep})")
+    print(f"            kernels   {kernels}")
     if token is None and not _loopback(args.host):
         print("            WARNING: --insecure: no token, anyone who can reach this address can use it")
     print("            (Ctrl-C stops it; running plans finish first)", flush=True)

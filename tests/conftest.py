@@ -1,3 +1,4 @@
+import os
 import sys
 from functools import lru_cache
 from pathlib import Path
@@ -6,6 +7,11 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# The suite runs the numpy paths, the reference (the service's workers would otherwise load the
+# compiled kernels, ~1 s of CPU and ~100 MB each time one starts); the kernels are tested against
+# them in their own tests (tests/test_accel.py, tests/selection/test_select_accel.py), which
+# turn them on. SIXR_ACCEL=1 pytest runs the whole suite with the kernels on.
+os.environ.setdefault("SIXR_ACCEL", "0")
 sys.path.insert(0, str(ROOT / "experiments"))
 
 import robots  # noqa: E402

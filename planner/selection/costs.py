@@ -17,6 +17,7 @@ import numpy as np
 from kinematics.labels import BRANCH_LABELS
 from kinematics.variants import Variants
 
+from .. import accel
 from .weights import Profile
 
 if TYPE_CHECKING:
@@ -137,6 +138,13 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str, out: np.ndarray | None
     ``out`` (C-contiguous, the result's shape) receives the result; ``work`` lends the
     temporaries (:class:`Scratch`); without them they are allocated."""
     reduce = {"cityblock": np.add, "chebyshev": np.maximum}[metric]
+    if xb.ndim == 3 and xa.ndim == 3 and xa.shape[0] in (1, xb.shape[0]):
+        compiled = accel.kernel("pairwise")       # None unless the compiled kernels are on
+        if compiled is not None:
+            if out is None:
+                out = np.empty(xb.shape[:2] + xa.shape[1:2])
+            compiled(xb, xa, reduce is np.maximum, out)
+            return out
     if xb.ndim == 3 and xa.ndim == 3 and xa.shape[-2] < SHORT_ROWS:
         return _pairwise_batch_inner(xb, xa, reduce, out, work)
     (kb, n), ka = xb.shape[-2:], xa.shape[-2]

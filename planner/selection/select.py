@@ -35,6 +35,7 @@ import numpy as np
 import kinematics
 from kinematics.labels import BRANCH_LABELS
 
+from .. import accel
 from .candidates import Candidates
 from .costs import EDGE_TERMS, NODE_TERMS, READS, SHORT_ROWS, Context, Scratch, Side, crosses_pi_multiple, theta5_dh
 from .weights import Profile
@@ -289,6 +290,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
     back: list = []
     acc = np.zeros(1)
     work = Scratch()                        # the batches' (n, Kb, Ka) arrays, reused (see costs.Scratch)
+    minplus = accel.kernel("minplus")       # None unless the compiled kernels are on
     for lo, hi, kp in _batches(sizes, budget):
         if lo > 0 and flat is not None:
             st = _stack_flat(flat, sizes, lo - 1, hi, fields, kp)
@@ -327,7 +329,10 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
                 pos = work.take("argmin.pos", (kp,), np.intp)
                 rowstart = np.arange(0, kp * kp, kp)
                 add = np.add
-                if node_total is None:
+                if minplus is not None:     # the same steps compiled (planner.accel), one call a batch
+                    has = node_total is not None
+                    minplus(E, acc, node_total if has else accs, has, argi, accs)
+                elif node_total is None:
                     for Ek, ak, fk, out in zip(E, argi, E.reshape(n, kp * kp), accs):
                         Ek += acc
                         Ek.argmin(1, ak)

@@ -1,0 +1,236 @@
+"""Compiled kernels (numba), optional, for long-lived processes: the choice and its policy.
+
+Issue 17 asks for compiled kernels where numpy's per-call overhead dominates, installed from
+wheels only (no compiler), adding at most 0.1 s to a cold ``sixr plan``, with a tested pure
+numpy fallback. What decided the technology (measured on the project's 2-core box, CPython
+3.11.7, numpy 2.4.6, numba 0.68.1 from its PyPI wheel):
+
+* **numba**: ``import numba`` costs 0.26-0.35 s of a fresh process beyond numpy, and the
+  first call of a kernel loaded from numba's on-disk cache (``cache=True``) another 0.25-0.36 s
+  (numba builds its LLVM target on first use); compiling a kernel the first time costs ~4.5 s.
+  A call costs 1.3-2.7 us of dispatch with four array arguments. So numba cannot serve a
+  cold ``sixr plan`` (0.5-0.7 s against the 0.1 s budget), but a process that lives long
+  (the service's workers, a user's own script planning many jobs) pays it once.
+* **A C extension** would need a compiler at install on a machine without prebuilt wheels for
+  it; we ship no wheels, so it fails the README's install on a fresh machine.
+* **Restructured numpy** (the previous stops) reached the targets where whole arrays are the
+  unit of work, not where a Python loop makes a few numpy calls per waypoint (the DP's
+  min-plus step: four calls per rung, ~4.5 us, 1.1 of 1.6 s of a 100,000 x 16 selection).
+
+The policy, therefore: the kernels are an extra (``pip install 'sixr-planner[fast]'``), off
+unless asked for, and every kernel has the numpy path it replaces beside it, the same result
+bit for bit (tested on random inputs, ties included):
+
+* ``SIXR_ACCEL=1`` in the environment: on in any process (a missing numba is then an error
+  at the first use, naming the extra); ``SIXR_ACCEL=0``: off, the service's workers too.
+* :func:`enable` turns them on from code (whatever the variable says); the service's workers
+  call ``enable(required=False)`` while they warm up (on when numba is installed and
+  ``SIXR_ACCEL`` is not 0), so that the import and the cache load are paid before the worker
+  says it is ready.
+* Without either, nothing here imports numba: the CLI's cold path is unchanged.
+
+Kernels are compiled with ``cache=True`` (numba's own on-disk cache, beside the module or in
+the user's cache directory when that is not writable), ``nogil=True`` and IEEE arithmetic (no
+``fastmath``), so that they do the same float operations in the same order as the numpy code.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from typing import Any, Callable
+
+from kinematics.errors import UserError
+
+#: The environment variable: "1" (or on/yes/true) turns the kernels on, "0" (off/no/false) off.
+ENV = "SIXR_ACCEL"
+_ON, _OFF = {"1", "on", "yes", "true"}, {"0", "off", "no", "false"}
+
+_lock = threading.Lock()
+_state: dict[str, Any] = {"on": None, "kernels": {}}   # on: None = not decided yet
+
+
+class AccelError(UserError):
+    """The compiled kernels were asked for and cannot be had (numba is not installed), or
+    ``SIXR_ACCEL`` has a value that is neither on nor off: the user's setting, so a user error
+    (the CLI's exit status 2)."""
+
+
+def setting() -> bool | None:
+    """``SIXR_ACCEL`` read: True (on), False (off) or None (not set); an :class:`AccelError`
+    naming the variable and the values it takes for anything else."""
+    raw = os.environ.get(ENV)
+    if raw is None or raw.strip() == "":
+        return None
+    v = raw.strip().lower()
+    if v in _ON:
+        return True
+    if v in _OFF:
+        return False
+    raise AccelError(f"{ENV}={raw!r}: expected 1 or 0 (on/off, yes/no, true/false)")
+
+
+def _numba_or_error():
+    try:
+        import numba
+    except ImportError as e:
+        raise AccelError(f"compiled kernels asked for ({ENV}=1 or planner.accel.enable()) but numba is "
+                         f"not installed ({e}): pip install 'sixr-planner[fast]', or unset {ENV}") from None
+    return numba
+
+
+def enable(required: bool = True) -> bool:
+    """Turn the compiled kernels on and load every one of them (from numba's cache, compiling
+    the first time), so that no later call pays for it. ``required=False``: stay off, without
+    an error, when numba is missing or ``SIXR_ACCEL`` says 0. Returns whether they are on."""
+    env = setting()
+    if env is False and not required:
+        return False
+    with _lock:
+        try:
+            _numba_or_error()
+        except AccelError:
+            if required:
+                raise
+            _state["on"] = False
+            return False
+        _state["on"] = True
+    for name in KERNELS:
+        kernel(name)
+        warm = _WARM.get(name)
+        if warm is not None:
+            warm(kernel(name))
+    return True
+
+
+def describe() -> str:
+    """What :func:`enable` with ``required=False`` will do in a new process, in words, without
+    importing numba (``sixr serve`` prints it): an :class:`AccelError` when ``SIXR_ACCEL`` is
+    malformed."""
+    import importlib.util
+    if setting() is False:
+        return f"numpy (compiled kernels off: {ENV}=0)"
+    if importlib.util.find_spec("numba") is None:
+        return "numpy (compiled kernels off: numba is not installed; pip install 'sixr-planner[fast]')"
+    return "compiled (numba; planner.accel)"
+
+
+def disable() -> None:
+    """Back to the numpy paths (the kernels already compiled stay loaded)."""
+    with _lock:
+        _state["on"] = False
+
+
+def active() -> bool:
+    """Whether the compiled kernels are on in this process (decided on the first call from
+    ``SIXR_ACCEL`` when neither :func:`enable` nor :func:`disable` was called)."""
+    on = _state["on"]
+    if on is None:
+        with _lock:
+            if _state["on"] is None:
+                _state["on"] = bool(setting())
+            on = _state["on"]
+    return bool(on)
+
+
+def kernel(name: str) -> Callable | None:
+    """The compiled kernel ``name`` (a key of :data:`KERNELS`) when the kernels are on, else
+    None (the caller then runs its numpy path)."""
+    if not active():
+        return None
+    k = _state["kernels"].get(name)
+    if k is None:
+        with _lock:
+            k = _state["kernels"].get(name)
+            if k is None:
+                numba = _numba_or_error()
+                k = _state["kernels"][name] = KERNELS[name](numba)
+    return k
+
+
+# ----------------------------------------------------------------------------- the kernels
+def _minplus(numba):
+    """The DP's min-plus step over a batch of rungs (:func:`planner.selection.select._recursion`,
+    its hot loop), one call per batch instead of four numpy calls per rung.
+
+    ``minplus(E, acc, nodes, has_nodes, arg, accs)``: for each rung ``k`` of ``E`` (n, Kp, Kp),
+    row ``j``: ``v_i = E[k, j, i] + acc[i]``, ``arg[k, j]`` the first ``i`` of the minimum
+    (``np.argmin``'s: the first NaN when there is one), ``accs[k, j] = v_arg`` (plus
+    ``nodes[k, j]`` when ``has_nodes``); ``acc`` is then ``accs[k]``. The same additions as
+    ``Ek += acc`` and ``out += nk`` of the numpy loop, so the same bits. ``acc`` is not written."""
+
+    @numba.njit(cache=True, nogil=True)
+    def minplus(E, acc, nodes, has_nodes, arg, accs):   # pragma: no cover - runs compiled
+        n, kb, ka = E.shape
+        for k in range(n):
+            for j in range(kb):
+                best = E[k, j, 0] + (acc[0] if k == 0 else accs[k - 1, 0])
+                bi = 0
+                if best == best:
+                    for i in range(1, ka):
+                        v = E[k, j, i] + (acc[i] if k == 0 else accs[k - 1, i])
+                        if v < best:
+                            best = v
+                            bi = i
+                        elif v != v:
+                            best = v
+                            bi = i
+                            break
+                arg[k, j] = bi
+                if has_nodes:
+                    best = best + nodes[k, j]
+                accs[k, j] = best
+        return 0
+
+    return minplus
+
+
+def _pairwise(numba):
+    """:func:`planner.selection.costs.pairwise` of (B, Kb, n) and (B or 1, Ka, n) into ``out``
+    (B, Kb, Ka): ``pairwise(xb, xa, use_max, out)``, per entry the differences
+    ``xb[., j] - xa[., j]`` (one rounding each), their absolute values reduced in the order
+    j = 0, 1, ...: summed (cityblock) or by ``np.maximum`` (chebyshev, NaN propagating), as the
+    numpy code does coordinate by coordinate over whole blocks. The same bits."""
+
+    @numba.njit(cache=True, nogil=True)
+    def pairwise(xb, xa, use_max, out):   # pragma: no cover - runs compiled
+        B, kb, n = xb.shape
+        one = xa.shape[0] == 1
+        ka = xa.shape[1]
+        for k in range(B):
+            ka_k = 0 if one else k
+            for j in range(kb):
+                for i in range(ka):
+                    r = abs(xb[k, j, 0] - xa[ka_k, i, 0])
+                    for c in range(1, n):
+                        d = abs(xb[k, j, c] - xa[ka_k, i, c])
+                        if use_max:
+                            if d != d or r != r:
+                                r = d if d != d else r
+                            elif d > r:
+                                r = d
+                        else:
+                            r = r + d
+                    out[k, j, i] = r
+        return 0
+
+    return pairwise
+
+
+def _warm_pairwise(pairwise) -> None:
+    import numpy as np
+    x = np.zeros((1, 2, 6))
+    pairwise(x, x, False, np.zeros((1, 2, 2)))
+
+
+def _warm_minplus(minplus) -> None:
+    import numpy as np
+    E = np.zeros((1, 2, 2))
+    minplus(E, np.zeros(2), E[:, :, 0], False, np.zeros((1, 2), np.intp), np.zeros((1, 2)))
+
+
+#: name -> builder(numba) of each kernel; :data:`_WARM`: name -> a first call on a tiny input
+KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise}
+_WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise}
+
+__all__ = ["ENV", "AccelError", "setting", "describe", "enable", "disable", "active", "kernel", "KERNELS"]
