@@ -362,7 +362,7 @@ def cmd_serve(args) -> int:
         return refuse(f"--queue-limit: expected 0 or more waiting requests per lane, got {args.queue_limit}")
     if not 0 <= args.port <= 65535:
         return refuse(f"--port: expected 0 to 65535, got {args.port}")
-    from . import accel
+    from kinematics import accel
     try:
         kernels = accel.describe()        # what the workers will do (they enable the kernels as they warm up)
     except accel.AccelError as exc:

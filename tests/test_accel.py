@@ -1,4 +1,4 @@
-"""planner.accel, the compiled kernels' policy: off unless asked for, never imported by the CLI's
+"""kinematics.accel, the compiled kernels' policy: off unless asked for, never imported by the CLI's
 cold path, on in the service's workers, a clear error when asked for without numba; and whole
 plans with the kernels on equal to the numpy plans, byte for byte (the kernels themselves:
 tests/selection/test_select_accel.py)."""
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from planner import accel
+from kinematics import accel
 
 PY = sys.executable
 
@@ -64,14 +64,14 @@ def test_asking_for_the_kernels_without_numba_names_the_extra():
                     "'--out', __import__('tempfile').mkdtemp()]))", SIXR_ACCEL="1")
     assert r.returncode == 2, r.stderr
     assert "numba is not installed" in r.stderr and "pip install 'sixr-planner[fast]'" in r.stderr
-    r = run(block + "from planner import accel\nprint(accel.enable(required=False), accel.active(), '|', accel.describe())")
+    r = run(block + "from kinematics import accel\nprint(accel.enable(required=False), accel.active(), '|', accel.describe())")
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("False False | numpy (compiled kernels off: numba is not installed")
 
 
 @pytest.mark.parametrize("raw, on", [(None, True), ("0", False), ("1", True)])
 def test_service_workers_turn_the_kernels_on_as_they_warm_up(raw, on):
-    code = ("import sys\nfrom planner.service.work import init_worker\nfrom planner import accel\ninit_worker()\n"
+    code = ("import sys\nfrom planner.service.work import init_worker\nfrom kinematics import accel\ninit_worker()\n"
             "print(accel.active(), 'numba' in sys.modules)")
     r = run(code, **({} if raw is None else {accel.ENV: raw}))
     assert r.returncode == 0, r.stderr

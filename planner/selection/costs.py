@@ -17,7 +17,7 @@ import numpy as np
 from kinematics.labels import BRANCH_LABELS
 from kinematics.variants import Variants
 
-from .. import accel
+from kinematics import accel
 from .weights import Profile
 
 if TYPE_CHECKING:

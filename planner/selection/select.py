@@ -35,7 +35,7 @@ import numpy as np
 import kinematics
 from kinematics.labels import BRANCH_LABELS
 
-from .. import accel
+from kinematics import accel
 from .candidates import Candidates
 from .costs import EDGE_TERMS, NODE_TERMS, READS, SHORT_ROWS, Context, Scratch, Side, crosses_pi_multiple, theta5_dh
 from .weights import Profile
@@ -329,7 +329,7 @@ def _recursion(ctx, edges, nodes, start: Side, rungs, edge_extra, hard: bool, bl
                 pos = work.take("argmin.pos", (kp,), np.intp)
                 rowstart = np.arange(0, kp * kp, kp)
                 add = np.add
-                if minplus is not None:     # the same steps compiled (planner.accel), one call a batch
+                if minplus is not None:     # the same steps compiled (kinematics.accel), one call a batch
                     has = node_total is not None
                     minplus(E, acc, node_total if has else accs, has, argi, accs)
                 elif node_total is None:

@@ -31,7 +31,7 @@ def init_worker(parent_pid: int | None = None) -> None:
     from ..pipeline import warm_up
     from ..registry import DEFAULT_MODE
     warm_up((DEFAULT_MODE,))   # the default time law; smooth's and fixed's modules load on first use
-    from .. import accel
+    from kinematics import accel
     accel.enable(required=False)   # the compiled kernels, when numba is installed and SIXR_ACCEL is not 0
     # what the imports built lives as long as the worker: out of every later collection
     # (https://docs.python.org/3/library/gc.html#gc.freeze). A full collection otherwise walks

@@ -1,4 +1,4 @@
-"""The DP's compiled kernels (planner.accel: ``minplus``, ``pairwise``) against the numpy paths
+"""The DP's compiled kernels (kinematics.accel: ``minplus``, ``pairwise``) against the numpy paths
 they replace and against the reference recursion (scipy's cdist, one rung at a time): the same
 bits, ties, infinities and NaN included."""
 
@@ -9,7 +9,7 @@ import pytest
 from scipy.spatial.distance import cdist
 
 from conftest import load
-from planner import accel
+from kinematics import accel
 from planner.selection.costs import pairwise
 from planner.selection.select import select
 from planner.selection.weights import PROFILES

@@ -29,6 +29,11 @@ bit for bit (tested on random inputs, ties included):
   says it is ready.
 * Without either, nothing here imports numba: the CLI's cold path is unchanged.
 
+Why here: the kernels serve the kinematics (IK) and the planner (the DP), so the switch lives in
+the lower package. DESIGN.md keeps ``kinematics/`` free of global state; this switch is the one
+exception, on purpose: it is process-wide (a service worker turns it on once), and it changes no
+result, only which code computes it (every kernel is held to its numpy path bit for bit).
+
 Kernels are compiled with ``cache=True`` (numba's own on-disk cache, beside the module or in
 the user's cache directory when that is not writable), ``nogil=True`` and IEEE arithmetic (no
 ``fastmath``), so that they do the same float operations in the same order as the numpy code.
@@ -40,7 +45,7 @@ import os
 import threading
 from typing import Any, Callable
 
-from kinematics.errors import UserError
+from .errors import UserError
 
 #: The environment variable: "1" (or on/yes/true) turns the kernels on, "0" (off/no/false) off.
 ENV = "SIXR_ACCEL"
@@ -74,7 +79,7 @@ def _numba_or_error():
     try:
         import numba
     except ImportError as e:
-        raise AccelError(f"compiled kernels asked for ({ENV}=1 or planner.accel.enable()) but numba is "
+        raise AccelError(f"compiled kernels asked for ({ENV}=1 or kinematics.accel.enable()) but numba is "
                          f"not installed ({e}): pip install 'sixr-planner[fast]', or unset {ENV}") from None
     return numba
 
@@ -112,7 +117,7 @@ def describe() -> str:
         return f"numpy (compiled kernels off: {ENV}=0)"
     if importlib.util.find_spec("numba") is None:
         return "numpy (compiled kernels off: numba is not installed; pip install 'sixr-planner[fast]')"
-    return "compiled (numba; planner.accel)"
+    return "compiled (numba; kinematics.accel)"
 
 
 def disable() -> None:
