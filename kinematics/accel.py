@@ -234,8 +234,25 @@ def _warm_minplus(minplus) -> None:
     minplus(E, np.zeros(2), E[:, :, 0], False, np.zeros((1, 2), np.intp), np.zeros((1, 2)))
 
 
+def _spherical_ik(numba):
+    """The spherical-wrist chunk solver (:mod:`kinematics.solvers.spherical_kernel`)."""
+    from .solvers.spherical_kernel import build
+    return build(numba)
+
+
+def _warm_spherical_ik(kern) -> None:
+    import numpy as np
+    from .solvers.spherical_kernel import NB, NCF, NCI, NF
+    solve_rows, solve_one = kern
+    cf, ci = np.zeros(NCF), np.zeros(NCI, dtype=np.int64)
+    cf[1] = cf[2] = 1.0
+    T = np.eye(4)
+    solve_one(cf, ci, T, 0.0, 0.0, np.empty(NF), np.empty(NB, dtype=bool))
+    solve_rows(cf, ci, T[None], np.zeros((6, 1)), np.empty((1, NF)), np.empty((1, NB), dtype=bool))
+
+
 #: name -> builder(numba) of each kernel; :data:`_WARM`: name -> a first call on a tiny input
-KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise}
-_WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise}
+KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise, "spherical_ik": _spherical_ik}
+_WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise, "spherical_ik": _warm_spherical_ik}
 
 __all__ = ["ENV", "AccelError", "setting", "describe", "enable", "disable", "active", "kernel", "KERNELS"]

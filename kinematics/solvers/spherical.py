@@ -58,6 +58,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .. import accel
 from ..chain import Chain
 from ..errors import ChainError, KinematicsError
 from ..fk import fk_check_single
@@ -65,8 +66,9 @@ from ..joint_map import TWO_PI, JointMap, limit_joint, wrap_pm_pi
 from ..labels import BRANCH_LABELS
 from ..solution import IKSolution, pose_status, pose_status_single
 from ..tolerances import ORTHONORMAL_TOL, REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
-from ..transforms import check_pose_single, invert_transform
+from ..transforms import check_pose_single, check_rotations, invert_transform
 from ._chunks import batch_inputs, chunk_rows, for_chunks, single_refs, solver_constants
+from .spherical_kernel import NB, NF, params as kernel_params
 from .spherical_single import frame_prime, ik_single, ik_single_batched
 
 #: One pose's joints (8 x 6 float64) and flags (valid, within: 8 bools each) as bytes, native
@@ -183,6 +185,9 @@ class SphericalWrist:
         joints), ``workers`` threads over chunks of :data:`CHUNK` poses."""
         C, JM = _constants(chain)
         Tf, shape, n, theta_ref = batch_inputs(chain, T_base_tcp, q_ref)
+        compiled = _compiled(chain, C, JM)
+        if compiled is not None:
+            return _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers)
 
         # Batch-last buffers: every row a contiguous run of poses, so that each numpy loop is long.
         # The public arrays are transposed views of them: q (n, 8, 6), valid (n, 8), ...
@@ -250,6 +255,9 @@ class SphericalWrist:
             ref1, ref4 = JM.offset_list[0], JM.offset_list[3]
         else:
             ref1, ref4 = single_refs(chain, JM, q_ref, (0, 3))
+        compiled = _compiled(chain, C, JM)
+        if compiled is not None:     # the batched solver's floats, compiled (both kernels' result for check=True)
+            return _one_compiled(chain, compiled, T_base_tcp, Tl, ref1, ref4, check)
         q, valid, within, sin5, elbow, shoulder, wsing, ssing, excess, deficit = kernel(C, JM, Tl, ref1, ref4)
         ok = fk_check_single(chain, q, valid, Tl) if check else None
         status = pose_status_single(valid, within, deficit)
@@ -263,6 +271,67 @@ class SphericalWrist:
         return IKSolution.one_pose(chain, np.ndarray((8, 6), np.float64, buf), flags[0], flags[1], np.int64(status),
                                    np.float64(excess), np.float64(deficit), (sin5, (2, 2, 1)),
                                    (elbow, (1, 2, 1)), (shoulder, (1, 1, 1)), (wsing, (2, 2, 1)), (ssing, (1, 1, 1))), ok
+
+
+def _compiled(chain: Chain, C: IKConstants, JM: JointMap):
+    """``(solve_rows, solve_one, cf, ci)`` of the compiled chunk solver
+    (:mod:`.spherical_kernel`) when the compiled kernels are on (:mod:`kinematics.accel`) and
+    cover the chain, else None (the numpy and scalar paths run)."""
+    kern = accel.kernel("spherical_ik")
+    if kern is None:
+        return None
+    P = chain.__dict__.get("_ik_spherical_kernel")
+    if P is None:
+        P = kernel_params(C, JM) or ()
+        object.__setattr__(chain, "_ik_spherical_kernel", P)   # a cache on the frozen chain
+    return (kern[0], kern[1], P[0], P[1]) if P else None
+
+
+def _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers) -> IKSolution:
+    """:meth:`SphericalWrist.solve` by the compiled chunk solver: the same rotation check per
+    chunk (an error names the pose), the chunks on ``workers`` threads (the kernel releases the
+    GIL), the same arrays as the numpy solver (views of one row per pose)."""
+    solve_rows, _, cf, ci = compiled
+    if not Tf.flags.c_contiguous:
+        Tf = np.ascontiguousarray(Tf)
+    fo = np.empty((n, NF))
+    bo = np.empty((n, NB), dtype=bool)
+    one = theta_ref.shape[1] == 1
+
+    def run(start: int) -> None:
+        sl = slice(start, min(n, start + CHUNK))
+        check_rotations(Tf[sl], start, shape)
+        solve_rows(cf, ci, Tf[sl], theta_ref if one else theta_ref[:, sl], fo[sl], bo[sl])
+
+    for_chunks(n, CHUNK, workers, run)
+    valid, within, deficit = bo[:, :8], bo[:, 8:16], fo[:, 56]
+    status = pose_status(valid, within, deficit)
+
+    def rs(a):
+        return a.reshape(shape + a.shape[1:])
+
+    return IKSolution(chain=chain, shape=shape, q=rs(fo[:, :48].reshape(n, 8, 6)), valid=rs(valid), within=rs(within),
+                      status=rs(status), excess=rs(fo[:, 55]), deficit=rs(deficit),
+                      sin5=rs(fo[:, 48:52].reshape(n, 2, 2, 1)), elbow=rs(fo[:, 52:54].reshape(n, 1, 2, 1)),
+                      shoulder=rs(fo[:, 54].reshape(n, 1, 1, 1)), wsing=rs(bo[:, 16:20].reshape(n, 2, 2, 1)),
+                      ssing=rs(bo[:, 20].reshape(n, 1, 1, 1)))
+
+
+def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool):
+    """One pose by the compiled solver (validated by the caller): ``(IKSolution, FK guard flags
+    or None)``, the batched solver's result for the pose."""
+    _, solve_one, cf, ci = compiled
+    if T.dtype != np.float64 or not T.flags.c_contiguous:
+        T = np.ascontiguousarray(T, dtype=np.float64)
+    fo = np.empty(NF)
+    bo = np.empty(NB, dtype=bool)
+    status = solve_one(cf, ci, T, ref1, ref4, fo, bo)
+    ok = fk_check_single(chain, fo[:48].tolist(), bo[:8].tolist(), Tl) if check else None
+    m = fo[48:].tolist()            # the measures as the scalar path gives them: lists, expanded when asked
+    f = bo[16:].tolist()
+    return IKSolution.one_pose(chain, fo[:48].reshape(8, 6), bo[:8], bo[8:16], np.int64(status), np.float64(m[7]),
+                               np.float64(m[8]), (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)), (m[6], (1, 1, 1)),
+                               (f[:4], (2, 2, 1)), (f[4], (1, 1, 1))), ok
 
 
 def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:

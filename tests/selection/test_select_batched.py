@@ -9,6 +9,7 @@ uint8 and uint16), with and without ``edge_extra`` and hard constraints.
 """
 
 import math
+import os
 import subprocess
 import sys
 
@@ -284,7 +285,9 @@ def test_selection_does_not_import_scipy():
         "for name in ('uniform', 'all-terms' if 'all-terms' in PROFILES else 'singularity-averse', 'time'):",
         "    assert select(r, C.Candidates(rungs=rungs), PROFILES[name], r.home, np.full(3, 50.0)).status == 'ok'",
         "print('scipy' in sys.modules)"])
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    # the kernels off (numba itself imports scipy; they are never on in a cold process unless asked)
+    env = {**os.environ, "SIXR_ACCEL": "0"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
     assert out.stdout.strip() == "False", out.stderr
 
 

@@ -1,0 +1,111 @@
+"""The compiled spherical-wrist solver (kinematics.solvers.spherical_kernel, on with
+kinematics.accel) against the numpy solver and the old single-pose code kept verbatim: every
+array of every answer the same bytes, on every spherical library robot, with tools, on random,
+out-of-reach, near-base, singular, near-singular and limit poses, random references, one pose
+and batches, one thread and two; the same errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import _single_reference as ref
+import kinematics
+from conftest import SPHERICAL, load
+from kinematics import accel
+from kinematics.errors import KinematicsError
+from kinematics.solvers.spherical import CHUNK
+from test_single_reference import MEASURES, assert_identical, assert_same_variants, bad_poses, cases, same_array, tooled
+
+FIELDS = ("q", "valid", "within_limits", "status", "reach_excess_m", "inner_deficit_m") + MEASURES
+
+
+@pytest.fixture
+def kernels():
+    """A function ``(on) -> None`` switching the kernels; the state is restored afterwards."""
+    was = accel.active()
+    accel.enable()
+
+    def switch(on: bool) -> None:
+        (accel.enable if on else accel.disable)()
+    yield switch
+    switch(was)
+
+
+def assert_batches_identical(a, b):
+    assert a.shape == b.shape
+    for f in FIELDS:
+        assert same_array(getattr(a, f), getattr(b, f)), f
+    assert [a.reason(i) for i in np.ndindex(a.shape)] == [b.reason(i) for i in np.ndindex(b.shape)]
+
+
+@pytest.mark.parametrize("tool", [None, 137.5, "tilted"])
+@pytest.mark.parametrize("name", SPHERICAL)
+def test_batched_solver_compiled_equals_numpy(kernels, name, tool):
+    robot = tooled(load(name), tool)
+    cs = [c for c in cases(robot, 400 if tool is None else 120, 51) if c[0] is robot.chain]
+    T = np.stack([T for _, T, _ in cs])
+    refs = np.stack([np.zeros(6) if r is None else r for _, _, r in cs])
+    for q_ref in (None, refs, refs[7]):
+        kernels(False)
+        want = kinematics.ik(robot, T, q_ref=q_ref, check=True)
+        kernels(True)
+        got = kinematics.ik(robot, T, q_ref=q_ref, check=True)
+        assert_batches_identical(got, want)
+        for i in range(0, len(T), 17):
+            assert_same_variants(kinematics.variants(robot, got, (i,)), kinematics.variants(robot, want, (i,)))
+    kernels(False)
+    want = kinematics.ik(robot, T.reshape(-1, 2, 4, 4)[:, ::-1] if len(T) % 2 == 0 else T[None])
+    kernels(True)
+    got = kinematics.ik(robot, T.reshape(-1, 2, 4, 4)[:, ::-1] if len(T) % 2 == 0 else T[None])   # batch shapes, strides
+    assert_batches_identical(got, want)
+
+
+@pytest.mark.parametrize("name", ["lai6r", "kuka_kr6_r700_sixx"])
+def test_chunks_on_two_threads_equal_one_numpy_pass(kernels, name):
+    robot = load(name)
+    rng = np.random.default_rng(9)
+    T = kinematics.fk(robot, rng.uniform(robot.lower - 0.4, robot.upper + 0.4, (2 * CHUNK + 123, 6)))
+    kernels(False)
+    want = kinematics.ik(robot, T)
+    kernels(True)
+    for workers in (1, 2):
+        assert_batches_identical(kinematics.ik(robot, T, workers=workers), want)
+
+
+@pytest.mark.parametrize("tool", [None, 20.0, "tilted"])
+@pytest.mark.parametrize("name", SPHERICAL)
+def test_one_pose_compiled_is_the_batched_answer(kernels, name, tool):
+    """One pose with the kernels on: with check=True, the old code's answer (the batched
+    solver's floats and the FK guard's flags); without it, the same (the compiled path gives the
+    batched floats in both cases, where the scalar twin ``ik_single`` rounds differently)."""
+    robot = tooled(load(name), tool)
+    kernels(True)
+    for chain, T, q_ref in cases(robot, 200 if tool is None else 60, 61):
+        old = ref.ik_one(chain, T, q_ref=q_ref, check=True)
+        new = kinematics.ik(chain, T, q_ref=q_ref, check=True)
+        assert_identical(new, old)
+        assert_identical(kinematics.ik(chain, T, q_ref=q_ref), old)
+        assert_same_variants(kinematics.variants(chain, new), ref.variants_one(chain, old))
+
+
+@pytest.mark.parametrize("name", ["lai6r", "abb_irb2400", "fanuc_r2000ib"])
+def test_errors_are_the_same_with_the_kernels(kernels, name):
+    if name not in SPHERICAL:
+        pytest.skip(f"{name} is not a spherical library robot")
+    robot = load(name)
+
+    def outcome(*args, **kw):
+        try:
+            kinematics.ik(robot, *args, **kw)
+        except KinematicsError as exc:
+            return str(exc)
+        return "answered"
+    for T, q_ref in bad_poses(robot):
+        got = {}
+        for on in (False, True):
+            kernels(on)
+            got[on] = [outcome(T, q_ref=q_ref, check=True), outcome(T, q_ref=q_ref),
+                       outcome(np.stack([np.eye(4), T, T]), q_ref=q_ref)]
+        assert got[True] == got[False]
+        assert got[True][0] != "answered"
