@@ -138,9 +138,10 @@ def active() -> bool:
     return bool(on)
 
 
-def kernel(name: str) -> Callable | None:
-    """The compiled kernel ``name`` (a key of :data:`KERNELS`) when the kernels are on, else
-    None (the caller then runs its numpy path)."""
+def kernel(name: str) -> Any:
+    """The compiled kernel ``name`` (a key of :data:`KERNELS`; what its builder returns, a
+    function or a tuple of them) when the kernels are on, else None (the caller then runs its
+    numpy path)."""
     if not active():
         return None
     k = _state["kernels"].get(name)

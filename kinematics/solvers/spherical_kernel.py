@@ -85,6 +85,7 @@ def params(C, JM) -> tuple[np.ndarray, np.ndarray] | None:
         cf[F_OFF + j], cf[F_SG + j] = off, sg
         cf[F_LO + j], cf[F_HI + j] = float(JM.lo[j]), float(JM.hi[j])
         ci[I_KIND + j] = JM.kind[j]
+        bounds: list[float] | None
         if j < 3:
             bounds = sorted((sg * (raw[j][0] - off), sg * (raw[j][1] - off)))
             if any(jj == j for (jj, _, _) in JM.couple):
@@ -94,8 +95,8 @@ def params(C, JM) -> tuple[np.ndarray, np.ndarray] | None:
         if bounds is not None:
             cf[F_BLO + j], cf[F_BHI + j] = bounds
         ci[I_MODE + j], ci[I_UP + j], ci[I_DOWN + j] = _wrap_mode(bounds)
-        if j == 4:
-            lo_b, hi_b = bounds  # type: ignore[misc]   # the wrist's bounds are never None
+        if j == 4 and bounds is not None:       # (the wrist's bounds are never None)
+            lo_b, hi_b = bounds
             b5 = (-hi_b - 2.0 * sg * off, -lo_b - 2.0 * sg * off)
             cf[F_B5LO], cf[F_B5HI], cf[F_2SOFF4] = b5[0], b5[1], 2.0 * sg * off
             ci[I_B5MODE], ci[I_B5UP], ci[I_B5DOWN] = _wrap_mode(b5)
