@@ -248,8 +248,10 @@ def _warm_spherical_ik(kern) -> None:
     cf, ci = np.zeros(NCF), np.zeros(NCI, dtype=np.int64)
     cf[1] = cf[2] = 1.0
     T = np.eye(4)
-    solve_one(cf, ci, T, 0.0, 0.0, np.empty(NF), np.empty(NB, dtype=bool))
-    solve_rows(cf, ci, T[None], np.zeros((6, 1)), np.empty((1, NF)), np.empty((1, NB), dtype=bool))
+    solve_one(cf, ci, T, 0.0, 0.0, 1e-9, np.empty((10, 6)), np.empty((3, 8), dtype=bool))
+    for ref in (np.zeros((6, 1)), np.zeros((6, 2))[:, :1]):    # one reference, and a chunk's view of per-pose ones
+        solve_rows(cf, ci, T[None], ref, 1e-9, np.empty((1, NF)), np.empty((1, NB), dtype=bool),
+                   np.empty(1, dtype=np.int64))
 
 
 #: name -> builder(numba) of each kernel; :data:`_WARM`: name -> a first call on a tiny input

@@ -32,6 +32,7 @@ def wrap(d, mode, up, down):   # pragma: no cover - runs compiled
     t = math.ceil(t) * TWO_PI
     return d - t
 
+
 @njit
 def limit(q, kind, lo, hi):   # pragma: no cover - runs compiled; returns (q, inside)
     if kind == 0:
@@ -54,6 +55,7 @@ def limit(q, kind, lo, hi):   # pragma: no cover - runs compiled; returns (q, in
         return q + TWO_PI * k, ok
     return q, (q >= lo) and (q <= hi)
 
+
 @njit
 def nanmin2(a, b):   # pragma: no cover - np.minimum of two floats (NaN propagates)
     if a != a:
@@ -62,6 +64,7 @@ def nanmin2(a, b):   # pragma: no cover - np.minimum of two floats (NaN propagat
         return b
     return a if a <= b else b
 
+
 @njit
 def nanmax2(a, b):   # pragma: no cover - np.maximum of two floats (NaN propagates)
     if a != a:
@@ -69,6 +72,7 @@ def nanmax2(a, b):   # pragma: no cover - np.maximum of two floats (NaN propagat
     if b != b:
         return b
     return a if a >= b else b
+
 
 @njit
 def pose(cf, ci, T, ref1, ref4, fo, bo):   # pragma: no cover - runs compiled
@@ -313,14 +317,51 @@ def pose(cf, ci, T, ref1, ref4, fo, bo):   # pragma: no cover - runs compiled
         return ST_OUTSIDE
     return ST_INSIDE if deficit > cf[F_REACHTOL] else ST_BEYOND
 
-@njit
-def solve_rows(cf, ci, T, ref, fo, bo):   # pragma: no cover - runs compiled
-    one = ref.shape[1] == 1
-    for p in range(T.shape[0]):
-        c = 0 if one else p
-        pose(cf, ci, T[p], ref[0, c], ref[3, c], fo[p], bo[p])
-    return 0
 
 @njit
-def solve_one(cf, ci, T, ref1, ref4, fo, bo):   # pragma: no cover - runs compiled
-    return pose(cf, ci, T, ref1, ref4, fo, bo)
+def rigid(T, tol):   # pragma: no cover - runs compiled
+    """Whether ``T`` passes :func:`kinematics.transforms.check_rotations` (and is finite): its
+    deviations, float for float (column dot products minus 1, their cross products, the
+    determinant minus 1, as :func:`kinematics.solvers._chunks.rotations_ok`), within ``tol``,
+    and the last row exactly [0, 0, 0, 1]. A pose it refuses goes to the numpy check, which
+    names the defect (so its only job is to accept exactly what that check accepts)."""
+    if T[3, 0] != 0.0 or T[3, 1] != 0.0 or T[3, 2] != 0.0 or T[3, 3] != 1.0:
+        return False
+    for i in range(3):
+        for j in range(4):
+            if not math.isfinite(T[i, j]):
+                return False
+    a0, a1, a2 = T[0, 0], T[1, 0], T[2, 0]
+    b0, b1, b2 = T[0, 1], T[1, 1], T[2, 1]
+    c0, c1, c2 = T[0, 2], T[1, 2], T[2, 2]
+    det = ((a1 * b2 - a2 * b1) * c0 + (a2 * b0 - a0 * b2) * c1) + (a0 * b1 - a1 * b0) * c2
+    devs = (a0 * a0 + a1 * a1 + a2 * a2 - 1.0, b0 * b0 + b1 * b1 + b2 * b2 - 1.0, c0 * c0 + c1 * c1 + c2 * c2 - 1.0,
+            a0 * b0 + a1 * b1 + a2 * b2, a0 * c0 + a1 * c1 + a2 * c2, b0 * c0 + b1 * c1 + b2 * c2, det - 1.0)
+    for d in devs:
+        if not abs(d) <= tol:
+            return False
+    return True
+
+
+@njit
+def solve_rows(cf, ci, T, ref, tol, fo, bo, st):   # pragma: no cover - runs compiled
+    """Every pose of ``T`` into its rows of ``fo``, ``bo`` and its status into ``st``; returns
+    how many poses :func:`rigid` refuses (then the caller's numpy check raises)."""
+    one = ref.shape[1] == 1
+    bad = 0
+    for p in range(T.shape[0]):
+        if not rigid(T[p], tol):
+            bad += 1
+        c = 0 if one else p
+        st[p] = pose(cf, ci, T[p], ref[0, c], ref[3, c], fo[p], bo[p])
+    return bad
+
+
+@njit
+def solve_one(cf, ci, T, ref1, ref4, tol, fo, bo):   # pragma: no cover - runs compiled
+    """One pose into ``fo`` (10, 6) and ``bo`` (3, 8), a row's values in order (2-D, so that the
+    caller's views of them are plain rows: the joints ``fo[:8]``, valid ``bo[0]``, within
+    ``bo[1]``): its status, or -1 when :func:`rigid` refuses it (nothing is written then)."""
+    if not rigid(T, tol):
+        return -1
+    return pose(cf, ci, T, ref1, ref4, fo.reshape(60), bo.reshape(24))

@@ -247,6 +247,11 @@ class SphericalWrist:
 
     def _one(self, kernel, chain: Chain, T_base_tcp: np.ndarray, q_ref, check: bool):
         C, JM = _constants(chain)
+        compiled = _compiled(chain, C, JM)
+        if compiled is not None and q_ref is None:   # the pose checked in the kernel (its refs are the offsets)
+            out = _one_compiled(chain, compiled, T_base_tcp, None, JM.offset_list[0], JM.offset_list[3], check)
+            if out is not None:
+                return out
         Tl = T_base_tcp.tolist()
         defect = check_pose_single(Tl, "T_base_tcp", ORTHONORMAL_TOL)
         if defect is not None:
@@ -255,9 +260,10 @@ class SphericalWrist:
             ref1, ref4 = JM.offset_list[0], JM.offset_list[3]
         else:
             ref1, ref4 = single_refs(chain, JM, q_ref, (0, 3))
-        compiled = _compiled(chain, C, JM)
-        if compiled is not None:     # the batched solver's floats, compiled (both kernels' result for check=True)
-            return _one_compiled(chain, compiled, T_base_tcp, Tl, ref1, ref4, check)
+        if compiled is not None:     # the batched solver's floats, compiled (what check=True has always given)
+            out = _one_compiled(chain, compiled, T_base_tcp, Tl, ref1, ref4, check)
+            if out is not None:
+                return out
         q, valid, within, sin5, elbow, shoulder, wsing, ssing, excess, deficit = kernel(C, JM, Tl, ref1, ref4)
         ok = fk_check_single(chain, q, valid, Tl) if check else None
         status = pose_status_single(valid, within, deficit)
@@ -282,9 +288,10 @@ def _compiled(chain: Chain, C: IKConstants, JM: JointMap):
         return None
     P = chain.__dict__.get("_ik_spherical_kernel")
     if P is None:
-        P = kernel_params(C, JM) or ()
+        params = kernel_params(C, JM)
+        P = (kern[0], kern[1], params[0], params[1]) if params is not None else ()
         object.__setattr__(chain, "_ik_spherical_kernel", P)   # a cache on the frozen chain
-    return (kern[0], kern[1], P[0], P[1]) if P else None
+    return P or None
 
 
 def _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers) -> IKSolution:
@@ -296,16 +303,16 @@ def _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers) -> IKSolu
         Tf = np.ascontiguousarray(Tf)
     fo = np.empty((n, NF))
     bo = np.empty((n, NB), dtype=bool)
+    status = np.empty(n, dtype=np.int64)      # pose_status's values and dtype, from the kernel
     one = theta_ref.shape[1] == 1
 
     def run(start: int) -> None:
         sl = slice(start, min(n, start + CHUNK))
-        check_rotations(Tf[sl], start, shape)
-        solve_rows(cf, ci, Tf[sl], theta_ref if one else theta_ref[:, sl], fo[sl], bo[sl])
+        if solve_rows(cf, ci, Tf[sl], theta_ref if one else theta_ref[:, sl], ORTHONORMAL_TOL, fo[sl], bo[sl], status[sl]):
+            check_rotations(Tf[sl], start, shape)   # a pose the kernel's check refused: this names it and raises
 
     for_chunks(n, CHUNK, workers, run)
     valid, within, deficit = bo[:, :8], bo[:, 8:16], fo[:, 56]
-    status = pose_status(valid, within, deficit)
 
     def rs(a):
         return a.reshape(shape + a.shape[1:])
@@ -318,19 +325,24 @@ def _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers) -> IKSolu
 
 
 def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool):
-    """One pose by the compiled solver (validated by the caller): ``(IKSolution, FK guard flags
-    or None)``, the batched solver's result for the pose."""
+    """One pose by the compiled solver: ``(IKSolution, FK guard flags or None)``, the batched
+    solver's result for the pose; None when the kernel's check of the pose refuses it and the
+    caller's (:func:`~kinematics.transforms.check_pose_single`, which names the defect) is still
+    to run (``Tl`` None: it has not run yet)."""
     _, solve_one, cf, ci = compiled
     if T.dtype != np.float64 or not T.flags.c_contiguous:
         T = np.ascontiguousarray(T, dtype=np.float64)
-    fo = np.empty(NF)
-    bo = np.empty(NB, dtype=bool)
-    status = solve_one(cf, ci, T, ref1, ref4, fo, bo)
-    ok = fk_check_single(chain, fo[:48].tolist(), bo[:8].tolist(), Tl) if check else None
-    m = fo[48:].tolist()            # the measures as the scalar path gives them: lists, expanded when asked
-    f = bo[16:].tolist()
-    return IKSolution.one_pose(chain, fo[:48].reshape(8, 6), bo[:8], bo[8:16], np.int64(status), np.float64(m[7]),
-                               np.float64(m[8]), (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)), (m[6], (1, 1, 1)),
+    fo = np.empty((10, 6))          # the row of NF values: joints fo[:8], then the measures
+    bo = np.empty((3, 8), dtype=bool)   # valid, within, then the singularity flags
+    status = solve_one(cf, ci, T, ref1, ref4, ORTHONORMAL_TOL, fo, bo)
+    if status < 0:
+        return None
+    q, valid = fo[:8], bo[0]
+    ok = fk_check_single(chain, q.ravel().tolist(), valid.tolist(), T.tolist() if Tl is None else Tl) if check else None
+    m, m2 = fo[8:].tolist()         # the measures as the scalar path gives them: lists, expanded when asked
+    f = bo[2].tolist()
+    return IKSolution.one_pose(chain, q, valid, bo[1], np.int64(status), np.float64(m2[1]), np.float64(m2[2]),
+                               (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)), (m2[0], (1, 1, 1)),
                                (f[:4], (2, 2, 1)), (f[4], (1, 1, 1))), ok
 
 

@@ -109,10 +109,13 @@ def params(C, JM) -> tuple[np.ndarray, np.ndarray] | None:
 def build(numba):
     """The compiled kernels (:mod:`._spherical_jit`): ``(solve_rows, solve_one)``.
 
-    ``solve_rows(cf, ci, T, ref, fo, bo)``: the poses ``T`` (m, 4, 4) with the D-H reference
-    angles ``ref`` (6, 1 or m) into the rows of ``fo`` (m, NF) and ``bo`` (m, NB).
-    ``solve_one(cf, ci, T, ref1, ref4, fo, bo)``: one pose (4, 4) into ``fo`` (NF,), ``bo`` (NB,);
-    returns its status (:func:`kinematics.solution.pose_status_single`'s)."""
+    ``solve_rows(cf, ci, T, ref, tol, fo, bo, st)``: the poses ``T`` (m, 4, 4) with the D-H
+    reference angles ``ref`` (6, 1 or m) into the rows of ``fo`` (m, NF) and ``bo`` (m, NB),
+    their statuses into ``st`` (m,); returns how many fail the rotation check with ``tol``.
+    ``solve_one(cf, ci, T, ref1, ref4, tol, fo, bo)``: one pose (4, 4) into ``fo`` (10, 6) and
+    ``bo`` (3, 8), the row's values in order; returns its status
+    (:func:`kinematics.solution.pose_status_single`'s), -1 for a pose that fails the check of
+    :func:`kinematics.transforms.check_rotations` with ``tol``."""
     from . import _spherical_jit as jit
     return jit.solve_rows, jit.solve_one
 
