@@ -38,6 +38,7 @@ against the same-run baseline do not). ``--quick`` uses small sizes (the test su
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import sys
@@ -125,6 +126,7 @@ def main(argv=None) -> int:
     print(f"single-pose fk() call: {t_single_fk * 1e6:.2f} us  ({t_single_fk / t_pin:.1f}x one pinocchio FK call)")
     print("IK counts all 8 branches per pose; 'IK+check' re-runs FK on each of the 8 solutions.")
     speed_rows(robot, rng, t_pin, rows, reps, args)
+    kernel_rows(robot, rng, reps, args.quick)
     class_rows(robot, rng, 2_000 if args.quick else 100_000, reps, 200 if args.quick else 2_000)
     return 0
 
@@ -189,6 +191,64 @@ def speed_rows(robot, rng, t_pin, rows, reps, args):
     t_opw = float(nums[-1]) if nums else wall
     print(f"opw_kinematics ({args.opw}, {n} poses): {n / t_opw:.3g} poses/s by its own clock (process wall "
           f"{wall:.3f} s); ours one thread / opw: {ik_r / (n / t_opw):.2f}")
+
+
+def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
+    """The compiled kernels (``kinematics.accel``, numba) against the numpy and scalar paths in
+    this run, alternating, on the same poses: the single-pose ik, the /v1/ik computation, and
+    the batched IK on one thread and two (wall clock) and in CPU time; the answers compared
+    bit for bit (the kernels' claim). Skipped without numba."""
+    import importlib.util
+    from kinematics import accel
+    if importlib.util.find_spec("numba") is None:
+        print("\ncompiled kernels: skipped (numba is not installed: pip install 'sixr-planner[fast]')")
+        return
+    was = accel.active()
+    t0 = time.perf_counter()
+    accel.enable()
+    t_enable = time.perf_counter() - t0
+    n = 2_000 if quick else 200_000
+    T = kinematics.fk(robot, rng.uniform(robot.lower, robot.upper, (n, 6)))
+    Ts = T[:20]
+    m = 5 if quick else 200
+
+    def per_pose(fn, m):
+        def loop():
+            for _ in range(m):
+                for T1 in Ts:
+                    fn(T1)
+        return loop
+
+    def v1(T1):
+        kinematics.variants(robot, kinematics.ik(robot, T1, check=True))
+    cases = (("single-pose ik(T)", per_pose(lambda T1: kinematics.ik(robot, T1), m), m * len(Ts), time.perf_counter),
+             ("/v1/ik computation: ik(T, check) + variants", per_pose(v1, max(1, m // 10)), max(1, m // 10) * len(Ts),
+              time.perf_counter),
+             (f"batched ik, {n} poses, one thread", lambda: kinematics.ik(robot, T), n, time.perf_counter),
+             (f"batched ik, {n} poses, workers=2 (wall)", lambda: kinematics.ik(robot, T, workers=2), n,
+              time.perf_counter),
+             (f"batched ik, {n} poses, CPU time", lambda: kinematics.ik(robot, T), n, time.process_time))
+    best = {}
+    for _ in range(2):                      # alternating: kernels off, on, off, on
+        for on in (False, True):
+            (accel.enable if on else accel.disable)()
+            for what, fn, count, clock in cases:
+                t = best_time(fn, reps, clock) / count
+                best[what, on] = min(best.get((what, on), math.inf), t)
+    accel.disable()
+    a = kinematics.ik(robot, T, check=True)
+    accel.enable()
+    b = kinematics.ik(robot, T, check=True)
+    same = all(np.asarray(getattr(a, f)).tobytes() == np.asarray(getattr(b, f)).tobytes()
+               for f in ("q", "valid", "within_limits", "status", "reach_excess_m", "inner_deficit_m", "sin_theta5"))
+    (accel.enable if was else accel.disable)()
+    print(f"\ncompiled kernels (kinematics.accel, numba; enable() {t_enable:.2f} s in this process), best of {reps} "
+          f"x 2 rounds, alternating:")
+    print(f"{'row':>44} {'numpy us':>10} {'kernels us':>11} {'kernels/numpy':>14}")
+    for what, _, _, _ in cases:
+        t0, t1 = best[what, False], best[what, True]
+        print(f"{what:>44} {t0 * 1e6:>10.3f} {t1 * 1e6:>11.3f} {t1 / t0:>13.2f}x")
+    print(f"batched answers (ik check=True, {n} poses) the same bytes with and without the kernels: {same}")
 
 
 #: The single-pose rows (--single): key, what the row times.

@@ -487,7 +487,51 @@ def main(argv=None) -> int:
     ed = n_edges(pd, round(kd))
     print(f"for scale (other machine, other run): Descartes {td} s for {pd:,} points x {kd:.0f} solutions "
           f"(~{ed:.3g} edges, {td / ed * 1e9:.0f} ns/edge)")
+    kernel_rows(robot, rows, profiles, reps)
     return 0 if ok else 1
+
+
+def kernel_rows(robot, rows, profiles, reps: int) -> None:
+    """select with the compiled kernels (``kinematics.accel``: the min-plus step and the pairwise
+    distances) against the numpy path in this run, alternating, on the same seeded ladders; the
+    first call of each (the kernels loaded by ``enable()`` before it) and the answers compared
+    (indices, cost and breakdown bit for bit). Skipped without numba."""
+    import importlib.util
+    from kinematics import accel
+    if importlib.util.find_spec("numba") is None:
+        print("\ncompiled kernels: skipped (numba is not installed: pip install 'sixr-planner[fast]')")
+        return
+    was = accel.active()
+    t0 = time.perf_counter()
+    accel.enable()
+    t_enable = time.perf_counter() - t0
+    rng = np.random.default_rng(0)
+    q_start = rng.uniform(robot.lower, robot.upper)
+    print(f"\ncompiled kernels (kinematics.accel, numba; enable() {t_enable:.2f} s in this process), select best of "
+          f"{reps} x 2 rounds, alternating:")
+    print(f"{'waypoints':>9} {'K':>3} {'profile':<18} {'numpy s':>8} {'kernels s':>9} {'kernels/numpy':>13} "
+          f"{'first s':>8} {'first/later':>11}  same answer")
+    for W, K in rows:
+        cands = make_ladder(robot, W, K, rng)
+        fj = np.full(W, 100.0)
+        for pname in profiles:
+            p = get_profile(pname)
+            call = functools.partial(select, robot, cands, p, q_start, fj)
+            best: dict = {}
+            sel: dict = {}
+            first = math.nan
+            for _ in range(2):
+                for on in (False, True):
+                    (accel.enable if on else accel.disable)()
+                    if on and math.isnan(first):
+                        first, _ = best_of(call, 1)
+                    t, sel[on] = best_of(call, reps)
+                    best[on] = min(best.get(on, math.inf), t)
+            a, b = sel[False], sel[True]
+            same = (np.array_equal(a.index, b.index) and a.cost == b.cost and a.breakdown == b.breakdown)
+            print(f"{W:>9} {K:>3} {pname:<18} {best[False]:>8.3f} {best[True]:>9.3f} {best[True] / best[False]:>12.2f}x "
+                  f"{first:>8.3f} {first / best[True]:>10.2f}x  {'yes' if same else 'NO'}", flush=True)
+    (accel.enable if was else accel.disable)()
 
 
 if __name__ == "__main__":

@@ -229,10 +229,12 @@ def _warm_pairwise(pairwise) -> None:
     pairwise(x, x, False, np.zeros((1, 2, 2)))
 
 
+# The warm-up calls give each kernel the argument types and layouts its callers pass (all
+# C-contiguous but where noted), so that the first real call finds its compiled version loaded:
+# a new layout would compile (~1 s) or load from the cache inside that call.
 def _warm_minplus(minplus) -> None:
     import numpy as np
-    E = np.zeros((1, 2, 2))
-    minplus(E, np.zeros(2), E[:, :, 0], False, np.zeros((1, 2), np.intp), np.zeros((1, 2)))
+    minplus(np.zeros((1, 2, 2)), np.zeros(2), np.zeros((1, 2)), False, np.zeros((1, 2), np.intp), np.zeros((1, 2)))
 
 
 def _spherical_ik(numba):

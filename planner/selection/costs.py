@@ -143,7 +143,8 @@ def pairwise(xb: np.ndarray, xa: np.ndarray, metric: str, out: np.ndarray | None
         if compiled is not None:
             if out is None:
                 out = np.empty(xb.shape[:2] + xa.shape[1:2])
-            compiled(xb, xa, reduce is np.maximum, out)
+            # C-contiguous operands, the layout it was compiled for (a block of rows is a strided view)
+            compiled(np.ascontiguousarray(xb), np.ascontiguousarray(xa), reduce is np.maximum, out)
             return out
     if xb.ndim == 3 and xa.ndim == 3 and xa.shape[-2] < SHORT_ROWS:
         return _pairwise_batch_inner(xb, xa, reduce, out, work)
