@@ -245,12 +245,13 @@ def _spherical_ik(numba):
 
 def _warm_spherical_ik(kern) -> None:
     import numpy as np
-    from .solvers.spherical_kernel import NB, NCF, NCI, NF
-    solve_rows, solve_one = kern
+    from .solvers.spherical_kernel import NB, NCF, NCI, NF, NGC
+    solve_rows, solve_one, solve_one_checked = kern
     cf, ci = np.zeros(NCF), np.zeros(NCI, dtype=np.int64)
     cf[1] = cf[2] = 1.0
     T = np.eye(4)
     solve_one(cf, ci, T, 0.0, 0.0, 1e-9, np.empty((10, 6)), np.empty((3, 8), dtype=bool))
+    solve_one_checked(cf, ci, np.zeros(NGC), T, 0.0, 0.0, 1e-9, np.empty((10, 6)), np.empty((4, 8), dtype=bool))
     for ref in (np.zeros((6, 1)), np.zeros((6, 2))[:, :1]):    # one reference, and a chunk's view of per-pose ones
         solve_rows(cf, ci, T[None], ref, 1e-9, np.empty((1, NF)), np.empty((1, NB), dtype=bool),
                    np.empty(1, dtype=np.int64))

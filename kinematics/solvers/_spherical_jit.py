@@ -15,7 +15,8 @@ from .spherical_kernel import (F_2SOFF4, F_A1, F_A2, F_A2L2, F_ABSE, F_B1, F_B5H
                                F_HI, F_INV2A2L, F_INVL, F_L, F_LO, F_OFF, F_PHI, F_PK, F_PL, F_REACHTOL, F_RK, F_RL,
                                F_RMAX, F_RMIN, F_S4, F_S5, F_SA1, F_SA3, F_SG, F_SHTOL, F_SPHI, F_SS2, F_WS,
                                I_B5DOWN, I_B5MODE, I_B5UP, I_CI, I_CJ, I_DOWN, I_IDL, I_IDR, I_KIND, I_MODE,
-                               I_NCOUPLE, I_UP, INV_TWO_PI, PI, ST_BEYOND, ST_INSIDE, ST_OK, ST_OUTSIDE, TWO_PI)
+                               I_NCOUPLE, I_UP, INV_TWO_PI, PI, ST_BEYOND, ST_INSIDE, ST_OK, ST_OUTSIDE, TWO_PI,
+                               G_A, G_B, G_C, G_CA, G_NC, G_OFF, G_POS2, G_ROT, G_SA, G_SG, G_T0, G_TT)
 
 njit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -365,3 +366,73 @@ def solve_one(cf, ci, T, ref1, ref4, tol, fo, bo):   # pragma: no cover - runs c
     if not rigid(T, tol):
         return -1
     return pose(cf, ci, T, ref1, ref4, fo.reshape(60), bo.reshape(24))
+
+
+@njit
+def fk_guard(gc, q, valid, T, ok):   # pragma: no cover - runs compiled
+    """The FK guard of one pose's 8 branches (:func:`kinematics.fk.fk_check_single`): ``ok[k]``
+    True where branch ``k`` is not valid or its joints ``q[k]`` reach ``T`` within the check's
+    tolerances. The recursion of the loop that function's generated code was derived from
+    (``tests/kinematics/_single_reference.py``), the same operations in the same order (the
+    generated code drops terms that are exactly zero, which changes at most the sign of a zero,
+    never a flag). ``gc``: :func:`.spherical_kernel.guard_params`."""
+    rot_tol, pos_tol2 = gc[G_ROT], gc[G_POS2]
+    for k in range(8):
+        if not valid[k]:
+            ok[k] = True
+            continue
+        th = np.empty(6)
+        for j in range(6):
+            th[j] = gc[G_OFF + j] + gc[G_SG + j] * q[k, j]
+        for n in range(int(gc[G_NC])):
+            j, i, f = int(gc[G_C + 3 * n]), int(gc[G_C + 3 * n + 1]), gc[G_C + 3 * n + 2]
+            th[j] = th[j] + f * q[k, i]
+        th0 = th[0]
+        x0, y0, z0, p0 = gc[G_T0], gc[G_T0 + 1], gc[G_T0 + 2], gc[G_T0 + 3]
+        x1, y1, z1, p1 = gc[G_T0 + 4], gc[G_T0 + 5], gc[G_T0 + 6], gc[G_T0 + 7]
+        x2, y2, z2, p2 = gc[G_T0 + 8], gc[G_T0 + 9], gc[G_T0 + 10], gc[G_T0 + 11]
+        for i in range(6):
+            t = th0 if i == 0 else th[i]
+            c, s = math.cos(t), math.sin(t)
+            ca, sa, bi, ai = gc[G_CA + i], gc[G_SA + i], gc[G_B + i], gc[G_A + i]
+            if bi != 0.0:
+                p0, p1, p2 = p0 + bi * z0, p1 + bi * z1, p2 + bi * z2
+            xn0, xn1, xn2 = c * x0 + s * y0, c * x1 + s * y1, c * x2 + s * y2
+            r0, r1, r2 = c * y0 - s * x0, c * y1 - s * x1, c * y2 - s * x2
+            if ca == 0.0:
+                y0, y1, y2, z0, z1, z2 = sa * z0, sa * z1, sa * z2, -sa * r0, -sa * r1, -sa * r2
+            elif sa == 0.0:
+                y0, y1, y2, z0, z1, z2 = ca * r0, ca * r1, ca * r2, ca * z0, ca * z1, ca * z2
+            else:
+                y0, y1, y2 = ca * r0 + sa * z0, ca * r1 + sa * z1, ca * r2 + sa * z2
+                z0, z1, z2 = ca * z0 - sa * r0, ca * z1 - sa * r1, ca * z2 - sa * r2
+            x0, x1, x2 = xn0, xn1, xn2
+            if ai != 0.0:
+                p0, p1, p2 = p0 + ai * x0, p1 + ai * x1, p2 + ai * x2
+        t00, t01, t02, t03 = gc[G_TT], gc[G_TT + 1], gc[G_TT + 2], gc[G_TT + 3]
+        t10, t11, t12, t13 = gc[G_TT + 4], gc[G_TT + 5], gc[G_TT + 6], gc[G_TT + 7]
+        t20, t21, t22, t23 = gc[G_TT + 8], gc[G_TT + 9], gc[G_TT + 10], gc[G_TT + 11]
+        bad = False
+        for d in (x0 * t00 + y0 * t10 + z0 * t20 - T[0, 0], x1 * t00 + y1 * t10 + z1 * t20 - T[1, 0],
+                  x2 * t00 + y2 * t10 + z2 * t20 - T[2, 0], x0 * t01 + y0 * t11 + z0 * t21 - T[0, 1],
+                  x1 * t01 + y1 * t11 + z1 * t21 - T[1, 1], x2 * t01 + y2 * t11 + z2 * t21 - T[2, 1],
+                  x0 * t02 + y0 * t12 + z0 * t22 - T[0, 2], x1 * t02 + y1 * t12 + z1 * t22 - T[1, 2],
+                  x2 * t02 + y2 * t12 + z2 * t22 - T[2, 2]):
+            if abs(d) > rot_tol:
+                bad = True
+        e0 = x0 * t03 + y0 * t13 + z0 * t23 + p0 - T[0, 3]
+        e1 = x1 * t03 + y1 * t13 + z1 * t23 + p1 - T[1, 3]
+        e2 = x2 * t03 + y2 * t13 + z2 * t23 + p2 - T[2, 3]
+        if e0 * e0 + e1 * e1 + e2 * e2 > pos_tol2:
+            bad = True
+        ok[k] = not bad
+    return 0
+
+
+@njit
+def solve_one_checked(cf, ci, gc, T, ref1, ref4, tol, fo, bo):   # pragma: no cover - runs compiled
+    """:func:`solve_one` and the FK guard of its branches into ``bo[3]`` (``bo`` (4, 8))."""
+    st = solve_one(cf, ci, T, ref1, ref4, tol, fo, bo[:3])
+    if st >= 0:
+        fk_guard(gc, fo[:8], bo[0], T, bo[3])
+    return st

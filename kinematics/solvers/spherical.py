@@ -68,7 +68,7 @@ from ..solution import IKSolution, pose_status, pose_status_single
 from ..tolerances import ORTHONORMAL_TOL, REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
 from ..transforms import check_pose_single, check_rotations, invert_transform
 from ._chunks import batch_inputs, chunk_rows, for_chunks, single_refs, solver_constants
-from .spherical_kernel import NB, NF, params as kernel_params
+from .spherical_kernel import NB, NF, guard_params, params as kernel_params
 from .spherical_single import frame_prime, ik_single, ik_single_batched
 
 #: One pose's joints (8 x 6 float64) and flags (valid, within: 8 bools each) as bytes, native
@@ -280,7 +280,7 @@ class SphericalWrist:
 
 
 def _compiled(chain: Chain, C: IKConstants, JM: JointMap):
-    """``(solve_rows, solve_one, cf, ci)`` of the compiled chunk solver
+    """``(solve_rows, solve_one, solve_one_checked, cf, ci, gc)`` of the compiled chunk solver
     (:mod:`.spherical_kernel`) when the compiled kernels are on (:mod:`kinematics.accel`) and
     cover the chain, else None (the numpy and scalar paths run)."""
     kern = accel.kernel("spherical_ik")
@@ -288,8 +288,8 @@ def _compiled(chain: Chain, C: IKConstants, JM: JointMap):
         return None
     P = chain.__dict__.get("_ik_spherical_kernel")
     if P is None:
-        params = kernel_params(C, JM)
-        P = (kern[0], kern[1], params[0], params[1]) if params is not None else ()
+        params, gc = kernel_params(C, JM), guard_params(chain)
+        P = (*kern, params[0], params[1], gc) if params is not None and gc is not None else ()
         object.__setattr__(chain, "_ik_spherical_kernel", P)   # a cache on the frozen chain
     return P or None
 
@@ -298,7 +298,7 @@ def _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers) -> IKSolu
     """:meth:`SphericalWrist.solve` by the compiled chunk solver: the same rotation check per
     chunk (an error names the pose), the chunks on ``workers`` threads (the kernel releases the
     GIL), the same arrays as the numpy solver (views of one row per pose)."""
-    solve_rows, _, cf, ci = compiled
+    solve_rows, _, _, cf, ci, _ = compiled
     if not Tf.flags.c_contiguous:
         Tf = np.ascontiguousarray(Tf)
     fo = np.empty((n, NF))
@@ -329,16 +329,20 @@ def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool)
     solver's result for the pose; None when the kernel's check of the pose refuses it and the
     caller's (:func:`~kinematics.transforms.check_pose_single`, which names the defect) is still
     to run (``Tl`` None: it has not run yet)."""
-    _, solve_one, cf, ci = compiled
+    _, solve_one, solve_checked, cf, ci, gc = compiled
     if T.dtype != np.float64 or not T.flags.c_contiguous:
         T = np.ascontiguousarray(T, dtype=np.float64)
     fo = np.empty((10, 6))          # the row of NF values: joints fo[:8], then the measures
-    bo = np.empty((3, 8), dtype=bool)   # valid, within, then the singularity flags
-    status = solve_one(cf, ci, T, ref1, ref4, ORTHONORMAL_TOL, fo, bo)
+    if check:                       # valid, within, the singularity flags, the FK guard's flags
+        bo = np.empty((4, 8), dtype=bool)
+        status = solve_checked(cf, ci, gc, T, ref1, ref4, ORTHONORMAL_TOL, fo, bo)
+    else:
+        bo = np.empty((3, 8), dtype=bool)
+        status = solve_one(cf, ci, T, ref1, ref4, ORTHONORMAL_TOL, fo, bo)
     if status < 0:
         return None
     q, valid = fo[:8], bo[0]
-    ok = fk_check_single(chain, q.ravel().tolist(), valid.tolist(), T.tolist() if Tl is None else Tl) if check else None
+    ok = bo[3].tolist() if check else None
     m, m2 = fo[8:].tolist()         # the measures as the scalar path gives them: lists, expanded when asked
     f = bo[2].tolist()
     return IKSolution.one_pose(chain, q, valid, bo[1], np.int64(status), np.float64(m2[1]), np.float64(m2[2]),

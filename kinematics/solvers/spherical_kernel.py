@@ -106,8 +106,36 @@ def params(C, JM) -> tuple[np.ndarray, np.ndarray] | None:
     return cf, ci
 
 
+# the FK guard's constants (guard_params): the chain's base transform and tool (3 x 4 each,
+# row-major), its D-H rows, the joint map's offsets and signs, the couplings (joint, earlier
+# joint, factor; up to 3) and the check's two tolerances
+G_T0, G_TT, G_B, G_OFF, G_A, G_CA, G_SA, G_SG, G_NC, G_C, G_ROT, G_POS2 = 0, 12, 24, 30, 36, 42, 48, 54, 60, 61, 70, 71
+NGC = 72
+
+
+def guard_params(chain) -> np.ndarray | None:
+    """The FK guard's constants of ``chain`` (:func:`kinematics.fk.scalar_constants`, the values
+    :func:`kinematics.fk.fk_check_single` computes with) as one float array, or None with more
+    than 3 couplings."""
+    from ..fk import scalar_constants
+    from ..tolerances import CHECK_POS_TOL_M, CHECK_ROT_TOL_RAD
+    T0, b, off, a, ca, sa, sign, couple, Tt = scalar_constants(chain)
+    if len(couple) > 3:
+        return None
+    gc = np.zeros(NGC)
+    gc[G_T0:G_T0 + 12] = np.asarray(T0, dtype=float)[:3].reshape(12)
+    gc[G_TT:G_TT + 12] = np.asarray(Tt, dtype=float)[:3].reshape(12)
+    for base, vals in ((G_B, b), (G_OFF, off), (G_A, a), (G_CA, ca), (G_SA, sa), (G_SG, sign)):
+        gc[base:base + 6] = vals
+    gc[G_NC] = len(couple)
+    for n, (j, i, f) in enumerate(couple):
+        gc[G_C + 3 * n:G_C + 3 * n + 3] = (j, i, f)
+    gc[G_ROT], gc[G_POS2] = CHECK_ROT_TOL_RAD, CHECK_POS_TOL_M * CHECK_POS_TOL_M
+    return gc
+
+
 def build(numba):
-    """The compiled kernels (:mod:`._spherical_jit`): ``(solve_rows, solve_one)``.
+    """The compiled kernels (:mod:`._spherical_jit`): ``(solve_rows, solve_one, solve_one_checked)``.
 
     ``solve_rows(cf, ci, T, ref, tol, fo, bo, st)``: the poses ``T`` (m, 4, 4) with the D-H
     reference angles ``ref`` (6, 1 or m) into the rows of ``fo`` (m, NF) and ``bo`` (m, NB),
@@ -115,9 +143,11 @@ def build(numba):
     ``solve_one(cf, ci, T, ref1, ref4, tol, fo, bo)``: one pose (4, 4) into ``fo`` (10, 6) and
     ``bo`` (3, 8), the row's values in order; returns its status
     (:func:`kinematics.solution.pose_status_single`'s), -1 for a pose that fails the check of
-    :func:`kinematics.transforms.check_rotations` with ``tol``."""
+    :func:`kinematics.transforms.check_rotations` with ``tol``.
+    ``solve_one_checked(cf, ci, gc, T, ref1, ref4, tol, fo, bo)``: the same with ``bo`` (4, 8),
+    the FK guard's flags of the branches in ``bo[3]`` (``gc``: :func:`guard_params`)."""
     from . import _spherical_jit as jit
-    return jit.solve_rows, jit.solve_one
+    return jit.solve_rows, jit.solve_one, jit.solve_one_checked
 
 
-__all__ = ["params", "build", "NF", "NB"]
+__all__ = ["params", "guard_params", "build", "NF", "NB"]

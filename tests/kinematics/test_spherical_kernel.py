@@ -109,3 +109,28 @@ def test_errors_are_the_same_with_the_kernels(kernels, name):
                        outcome(np.stack([np.eye(4), T, T]), q_ref=q_ref)]
         assert got[True] == got[False]
         assert got[True][0] != "answered"
+
+
+@pytest.mark.parametrize("tool", [None, 137.5, 20.0, "tilted"])
+@pytest.mark.parametrize("name", SPHERICAL)
+def test_compiled_fk_guard_flags_are_the_old_flags(kernels, name, tool):
+    """The compiled FK guard on joints moved off the solution by 0, 1e-13, 1e-10, 3e-10, 1e-9
+    or 1e-6 rad (flags on both sides of the tolerances): the old guard's flags, for each tool."""
+    from kinematics.solvers import _spherical_jit as jit
+    from kinematics.solvers.spherical_kernel import guard_params
+    robot = tooled(load(name), tool)
+    gc = guard_params(robot.chain)
+    rng = np.random.default_rng(14)
+    n = 0
+    for chain, T, q_ref in cases(robot, 80, 43):
+        sol = ref.ik_one(chain, T, q_ref=q_ref, check=True)
+        q = np.where(sol.valid[:, None], sol.q, 0.0)
+        for bump in (0.0, 1e-13, 1e-10, 3e-10, 1e-9, 1e-6):
+            qq = q.copy()
+            qq[rng.integers(0, 8), rng.integers(0, 6)] += bump
+            want = ref.fk_check_single(chain, qq.reshape(-1).tolist(), sol.valid.tolist(), T.tolist())
+            ok = np.empty(8, dtype=bool)
+            jit.fk_guard(gc, qq, np.array(sol.valid), np.ascontiguousarray(T, dtype=float), ok)
+            assert ok.tolist() == want
+            n += not all(want)
+    assert n > 0
