@@ -318,7 +318,8 @@ def single_rows(robot, quick: bool) -> dict[str, float]:
                "quat_wxyz": matrix_to_quat(T[:3, :3]).tolist()} for T in Ts]
 
     def endpoint(i):   # what FastAPI runs for the route: the model, the route function, the JSON body
-        return JSONResponse(jsonable_encoder(ik_route(IkRequest.model_validate(bodies[i])))).body
+        r = ik_route(IkRequest.model_validate(bodies[i]))   # a Response is sent as it is, a dict encoded first
+        return r.body if isinstance(r, JSONResponse) else JSONResponse(jsonable_encoder(r)).body
     out["http"] = per_pose(endpoint, 1)
     return out
 

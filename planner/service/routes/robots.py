@@ -1,8 +1,20 @@
-"""Health, the robot library, forward and inverse kinematics."""
+"""Health, the robot library, forward and inverse kinematics.
+
+The views are plain JSON data (dicts with str keys, lists, str, int, float, bool, None: tested),
+so the routes answer them as a ``JSONResponse`` themselves: FastAPI would first walk the answer
+with ``jsonable_encoder``, which gives the same data back and was the largest cost of an
+``/v1/ik`` request (~1 ms of an answer with 34 solutions against 0.2 ms for the JSON text). The
+bytes are the same (``tests/service/test_service.py``).
+"""
 
 from __future__ import annotations
 
+import json
+import os
+import threading
+
 from fastapi import APIRouter, HTTPException, Request
+from fastapi.responses import JSONResponse
 
 import robots as robot_lib
 
@@ -13,15 +25,43 @@ from .common import API
 router = APIRouter()
 
 
+#: The library's names while its folder's mtime stays (a file added, removed or renamed changes
+#: it), and the tooled robots by (name, the file's mtime and size, the tool): a RobotSpec is
+#: immutable, so one serves every request that asks for the same tool until the file changes.
+#: Globbing the folder and building the tooled chain were ~0.2 ms of every /v1/ik and /v1/fk.
+_names: list = [None, []]
+_tooled: dict = {}
+_lock = threading.Lock()
+_TOOLED_MAX = 256
+
+
+def _library_names() -> list[str]:
+    mtime = os.stat(robot_lib.DATA_DIR).st_mtime_ns
+    if _names[0] != mtime:
+        names = robot_lib.names()
+        with _lock:
+            _names[:] = [mtime, names]
+    return _names[1]
+
+
 def library_robot(name: str, tool_mm: float | None = None, tool: dict | None = None):
     """A library robot with its tool: 404 for a name not in the library (never a path on the
     server), a RobotFileError for a bad tool (422, by its type)."""
-    if name not in robot_lib.names():
+    names = _library_names()
+    if name not in names:
         shown = name if len(name) <= 100 else name[:100] + "..."
-        raise HTTPException(404, f"robot {shown!r} is not in the library (known: {', '.join(robot_lib.names())}); "
+        raise HTTPException(404, f"robot {shown!r} is not in the library (known: {', '.join(names)}); "
                                  f"the service takes library robot names only")
-    kw = views.tool_load_args(tool_mm, tool)
-    return robot_lib.load(name, **kw)
+    st = os.stat(robot_lib.DATA_DIR / f"{name}.toml")
+    key = (name, st.st_mtime_ns, st.st_size, tool_mm, None if tool is None else json.dumps(tool, sort_keys=True))
+    robot = _tooled.get(key)
+    if robot is None:
+        robot = robot_lib.load(name, **views.tool_load_args(tool_mm, tool))
+        with _lock:
+            if len(_tooled) >= _TOOLED_MAX:
+                _tooled.clear()
+            _tooled[key] = robot
+    return robot
 
 
 @router.get(f"{API}/health")
@@ -44,12 +84,12 @@ def list_robots():
 
 @router.get(f"{API}/robots/{{name}}", responses=error_responses(404))
 def get_robot(name: str):
-    return views.robot_view(library_robot(name))
+    return JSONResponse(views.robot_view(library_robot(name)))
 
 
 @router.post(f"{API}/fk", responses=error_responses(400, 404, 413, 422))
 def fk(req: FkRequest):
-    return views.fk_view(library_robot(req.robot, req.tool_mm, req.tool), req.joints_deg)
+    return JSONResponse(views.fk_view(library_robot(req.robot, req.tool_mm, req.tool), req.joints_deg))
 
 
 @router.post(f"{API}/ik", responses=error_responses(400, 404, 413, 422))
@@ -59,10 +99,10 @@ def ik(req: IkRequest):
     if req.work_frame is not None:   # the page: waypoints are in the job's work frame
         T = views.work_frame_matrix(req.work_frame) @ T
     cell = views.request_cell(robot, **req.cell_fields())
-    return views.mark_collisions(views.ik_view(robot, T, req.q_ref_deg, all_branches=req.all_branches), cell)
+    return JSONResponse(views.mark_collisions(views.ik_view(robot, T, req.q_ref_deg, all_branches=req.all_branches), cell))
 
 
 @router.post(f"{API}/cell", responses=error_responses(400, 404, 413, 422))
 def cell(req: CellRequest):
     # the page's drawing of a job's cell: the obstacles in base, the tool's shape in link6
-    return views.cell_view(library_robot(req.robot, req.tool_mm, req.tool), **req.cell_fields())
+    return JSONResponse(views.cell_view(library_robot(req.robot, req.tool_mm, req.tool), **req.cell_fields()))
