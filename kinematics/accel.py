@@ -238,9 +238,20 @@ def _warm_minplus(minplus) -> None:
 
 
 def _spherical_ik(numba):
-    """The spherical-wrist chunk solver (:mod:`kinematics.solvers.spherical_kernel`)."""
-    from .solvers.spherical_kernel import build
-    return build(numba)
+    """The spherical-wrist solver compiled (:mod:`kinematics.solvers._spherical_jit`; the layout
+    of its arguments in :mod:`kinematics.solvers.spherical_kernel`): ``(solve_rows, solve_one,
+    solve_one_checked)``.
+
+    ``solve_rows(cf, ci, T, ref, tol, fo, bo, st)``: the poses ``T`` (m, 4, 4) with the D-H
+    reference angles ``ref`` (6, 1 or m) into the rows of ``fo`` (m, NF) and ``bo`` (m, NB),
+    their statuses into ``st`` (m,); returns how many fail the rotation check with ``tol``.
+    ``solve_one(cf, ci, T, ref1, ref4, tol, fo, bo)``: one pose (4, 4) into ``fo`` (10, 6) and
+    ``bo`` (3, 8), the row's values in order; returns its status, -1 for a pose that fails the
+    check of :func:`kinematics.transforms.check_rotations` with ``tol``.
+    ``solve_one_checked(cf, ci, gc, T, ref1, ref4, tol, fo, bo)``: the same with ``bo`` (4, 8),
+    the FK guard's flags of the branches in ``bo[3]``."""
+    from .solvers import _spherical_jit as jit
+    return jit.solve_rows, jit.solve_one, jit.solve_one_checked
 
 
 def _warm_spherical_ik(kern) -> None:

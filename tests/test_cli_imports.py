@@ -1,14 +1,15 @@
 """A cold `sixr plan` of the paper job (point-to-point moves, no cell) imports none of the heavy
-libraries it does not use: toppra, casadi, pinocchio, coal, scipy (issue 17's cold start)."""
+libraries it does not use: toppra, casadi, pinocchio, coal, scipy, numba (issue 17's cold start)."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "experiments" / "jobs" / "paper_box.toml"
-HEAVY = ("toppra", "casadi", "pinocchio", "coal", "hppfcl", "scipy")
+HEAVY = ("toppra", "casadi", "pinocchio", "coal", "hppfcl", "scipy", "numba", "llvmlite")
 
 
 def test_a_ptp_plan_imports_no_heavy_library(tmp_path):
@@ -17,7 +18,9 @@ def test_a_ptp_plan_imports_no_heavy_library(tmp_path):
             "with contextlib.redirect_stdout(io.StringIO()):\n"
             f"    rc = main(['plan', {str(PAPER)!r}, '--out', {str(tmp_path / 'o')!r}])\n"
             f"print(json.dumps([rc, sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r})]))\n")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    # as a user runs it: the compiled kernels not asked for (SIXR_ACCEL=1 would load numba, on purpose)
+    env = {k: v for k, v in os.environ.items() if k != "SIXR_ACCEL"}
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env)
     assert res.returncode == 0, res.stderr
     rc, heavy = json.loads(res.stdout.strip().splitlines()[-1])
     assert rc == 0 and heavy == []

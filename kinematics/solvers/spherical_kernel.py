@@ -134,20 +134,4 @@ def guard_params(chain) -> np.ndarray | None:
     return gc
 
 
-def build(numba):
-    """The compiled kernels (:mod:`._spherical_jit`): ``(solve_rows, solve_one, solve_one_checked)``.
-
-    ``solve_rows(cf, ci, T, ref, tol, fo, bo, st)``: the poses ``T`` (m, 4, 4) with the D-H
-    reference angles ``ref`` (6, 1 or m) into the rows of ``fo`` (m, NF) and ``bo`` (m, NB),
-    their statuses into ``st`` (m,); returns how many fail the rotation check with ``tol``.
-    ``solve_one(cf, ci, T, ref1, ref4, tol, fo, bo)``: one pose (4, 4) into ``fo`` (10, 6) and
-    ``bo`` (3, 8), the row's values in order; returns its status
-    (:func:`kinematics.solution.pose_status_single`'s), -1 for a pose that fails the check of
-    :func:`kinematics.transforms.check_rotations` with ``tol``.
-    ``solve_one_checked(cf, ci, gc, T, ref1, ref4, tol, fo, bo)``: the same with ``bo`` (4, 8),
-    the FK guard's flags of the branches in ``bo[3]`` (``gc``: :func:`guard_params`)."""
-    from . import _spherical_jit as jit
-    return jit.solve_rows, jit.solve_one, jit.solve_one_checked
-
-
-__all__ = ["params", "guard_params", "build", "NF", "NB"]
+__all__ = ["params", "guard_params", "NF", "NB"]

@@ -82,8 +82,21 @@ def cases(robot, n, seed):
     return out
 
 
+@pytest.fixture
+def numpy_paths():
+    """The scalar paths under test, whatever SIXR_ACCEL says: with the compiled kernels on, one
+    pose without the check gets the batched solver's floats (test_spherical_kernel.py), which
+    ``ik_single`` rounds differently by design (test_single_paths.py: within ~1e-11)."""
+    from kinematics import accel
+    was = accel.active()
+    accel.disable()
+    yield
+    if was:
+        accel.enable()
+
+
 @pytest.mark.parametrize("name", SPHERICAL)
-def test_ik_of_one_pose_is_the_old_answer(name):
+def test_ik_of_one_pose_is_the_old_answer(name, numpy_paths):
     robot = load(name)
     for chain, T, q_ref in cases(robot, 300, 21):
         assert_identical(kinematics.ik(chain, T, q_ref=q_ref), ref.ik_one(chain, T, q_ref=q_ref))
