@@ -1,5 +1,7 @@
-"""The spherical-wrist chunk solver compiled (numba, :mod:`kinematics.accel`): the arithmetic of
+"""The compiled spherical-wrist solver's constants and data layout: its kernels
+(:mod:`._spherical_jit`, numba, on with :mod:`kinematics.accel`) run the arithmetic of
 :func:`kinematics.solvers.spherical._solve_chunk`, one pose at a time, operation for operation.
+This module imports no numba, so the solver can read the layout without loading it.
 
 The numpy solver evaluates each expression over whole rows; here each pose runs the same
 expressions on floats in the same order, with the same terms left out where a constant is zero
@@ -42,8 +44,8 @@ INV_TWO_PI = 1.0 / TWO_PI
 (F_A1, F_A2, F_L, F_SA1, F_SA3, F_PHI, F_CPHI, F_SPHI, F_S4, F_S5, F_E, F_B1, F_B6, F_RMAX, F_RMIN, F_SHTOL,
  F_A2L2, F_INV2A2L, F_INVL, F_REACHTOL, F_SS2, F_WS, F_ABSE) = range(23)
 F_RK, F_PK, F_RL, F_PL = 24, 33, 36, 45                   # 9, 3, 9, 3 values
-F_OFF, F_SG, F_LO, F_HI, F_BLO, F_BHI = 48, 54, 60, 66, 72, 78   # 6 each: offset, sign, limits, wrap bounds
-F_B5LO, F_B5HI, F_2SOFF4, F_CF = 84, 85, 86, 87           # flipped theta5's bounds, 2 s4 off4, coupling factors (4)
+F_OFF, F_SG, F_LO, F_HI, F_BLO, F_BHI = 48, 54, 60, 66, 72, 78   # 6 each: offset, sign, limits, wrap bounds (for reading: the kernel uses I_MODE/UP/DOWN)
+F_B5LO, F_B5HI, F_2SOFF4, F_CF = 84, 85, 86, 87           # flipped theta5's bounds, 2 sign5 offset5, coupling factors (4)
 NCF = 91
 # int constants
 I_IDL, I_IDR, I_KIND, I_MODE, I_UP, I_DOWN = 0, 1, 2, 8, 14, 20   # kind/mode/up/down: 6 each
