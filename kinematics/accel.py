@@ -245,8 +245,9 @@ def _spherical_ik(numba):
     ``solve_rows(cf, ci, T, ref, tol, fo, bo, st)``: the poses ``T`` (m, 4, 4) with the D-H
     reference angles ``ref`` (6, 1 or m) into the rows of ``fo`` (m, NF) and ``bo`` (m, NB),
     their statuses into ``st`` (m,); returns how many fail the rotation check with ``tol``.
-    ``solve_one(cf, ci, T, ref1, ref4, tol, fo, bo)``: one pose (4, 4) into ``fo`` (10, 6) and
-    ``bo`` (3, 8), the row's values in order; returns its status, -1 for a pose that fails the
+    ``solve_one(cf, ci, T, ref1, ref4, tol, fo, bo)``: one pose (4, 4) into ``fo`` (14, 6) and
+    ``bo`` (3, 8), the row's values in order, then the branches' measures; returns its status,
+    -1 for a pose that fails the
     check of :func:`kinematics.transforms.check_rotations` with ``tol``.
     ``solve_one_checked(cf, ci, gc, T, ref1, ref4, tol, fo, bo)``: the same with ``bo`` (4, 8),
     the FK guard's flags of the branches in ``bo[3]``."""
@@ -261,15 +262,31 @@ def _warm_spherical_ik(kern) -> None:
     cf, ci = np.zeros(NCF), np.zeros(NCI, dtype=np.int64)
     cf[1] = cf[2] = 1.0
     T = np.eye(4)
-    solve_one(cf, ci, T, 0.0, 0.0, 1e-9, np.empty((10, 6)), np.empty((3, 8), dtype=bool))
-    solve_one_checked(cf, ci, np.zeros(NGC), T, 0.0, 0.0, 1e-9, np.empty((10, 6)), np.empty((4, 8), dtype=bool))
+    solve_one(cf, ci, T, 0.0, 0.0, 1e-9, np.empty((14, 6)), np.empty((3, 8), dtype=bool))
+    solve_one_checked(cf, ci, np.zeros(NGC), T, 0.0, 0.0, 1e-9, np.empty((14, 6)), np.empty((4, 8), dtype=bool))
     for ref in (np.zeros((6, 1)), np.zeros((6, 2))[:, :1]):    # one reference, and a chunk's view of per-pose ones
         solve_rows(cf, ci, T[None], ref, 1e-9, np.empty((1, NF)), np.empty((1, NB), dtype=bool),
                    np.empty(1, dtype=np.int64))
 
 
+def _variants(numba):
+    """One pose's 2 pi variants (:mod:`kinematics._variants_jit`): ``variants_one(q, ok, lo, hi,
+    same, meas) -> (buf, branch)``."""
+    from ._variants_jit import variants_one
+    return variants_one
+
+
+def _warm_variants(variants_one) -> None:
+    import numpy as np
+    for ok in (np.ones(8, dtype=bool), np.ones((2, 8), dtype=bool)[1]):   # an array, a row of the solver's flags
+        variants_one(np.zeros((8, 6)), ok, np.full(6, -1.0), np.ones(6), 1e-9, np.zeros((14, 6))[10:].reshape(8, 3))
+        variants_one(np.zeros((14, 6))[:8], ok, np.full(6, -1.0), np.ones(6), 1e-9, np.zeros((8, 3)))
+
+
 #: name -> builder(numba) of each kernel; :data:`_WARM`: name -> a first call on a tiny input
-KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise, "spherical_ik": _spherical_ik}
-_WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise, "spherical_ik": _warm_spherical_ik}
+KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise, "spherical_ik": _spherical_ik,
+                                 "variants": _variants}
+_WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise, "spherical_ik": _warm_spherical_ik,
+                              "variants": _warm_variants}
 
 __all__ = ["ENV", "AccelError", "setting", "describe", "enable", "disable", "active", "kernel", "KERNELS"]

@@ -17,6 +17,7 @@ from itertools import product
 
 import numpy as np
 
+from . import accel
 from .codegen import compiled, lit
 from .fk import chain_of
 from .solution import IKSolution
@@ -206,12 +207,49 @@ def _expand_fn(chain):
     return compiled(("variants", tuple(lo), tuple(hi)), lambda: _expand_code(chain), ("expand",), env, "variants")
 
 
+@lru_cache(maxsize=128)
+def _kernel_bounds(chain):
+    """:func:`_limit_lists` as arrays for the compiled variants, or None where a joint's limits
+    span 15 turns or more (the kernel keeps at most 16 values per joint)."""
+    lo, hi = _limit_lists(chain)
+    if any(h - l >= 15 * TWO_PI for l, h in zip(lo, hi)):
+        return None
+    return np.array(lo), np.array(hi)
+
+
+def _plain(a: np.ndarray, dtype) -> np.ndarray:
+    """``a`` as the compiled kernels take it: C-contiguous and writeable (another layout or a
+    read-only array is another type to numba, compiled on first sight)."""
+    if a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable:
+        return a
+    return np.array(a, dtype=dtype, order="C")
+
+
+def _variants_compiled(kern, bounds, sol: IKSolution) -> Variants:
+    """:func:`_variants_single` by the compiled kernel (:mod:`kinematics._variants_jit`): the
+    same joint vectors, branches and measures, laid out the same way."""
+    meas = sol.__dict__.get("_branch_measures")   # the compiled solver's (K, 3), else the expanded measures
+    if meas is None:
+        meas = np.stack([sol.sin_theta5, sol.shoulder_m, sol.elbow], axis=1)
+    buf, b = kern(_plain(sol.q, np.float64), _plain(sol.within_limits, np.bool_), bounds[0], bounds[1],
+                  SAME_JOINTS_RAD, _plain(meas, np.float64))
+    n = len(b)
+    return Variants(q=buf[:6 * n].reshape(-1, 6), branch=b, sin_theta5=buf[6 * n:7 * n], shoulder_m=buf[7 * n:8 * n],
+                    elbow=buf[8 * n:], label_index=b.copy() if sol._label_index is None else sol.label_index[b])
+
+
 def _variants_single(chain, sol: IKSolution) -> Variants:
     """:func:`variants` of a single-pose solution (batch shape ()) in plain floats: the same
     arithmetic as :func:`expand_variants` (``q + 2 pi (m_lo + digit)``, digits of the last joint
     fastest; per branch :func:`_expand_code`) and the same repeat test, without a numpy call per
     pair of variants. The singularity measures of the spherical solvers' single-pose answers are
-    read from their lists (:func:`_measure_lists`), not through the expanded (8,) arrays."""
+    read from their lists (:func:`_measure_lists`), not through the expanded (8,) arrays. With
+    the compiled kernels on (:mod:`kinematics.accel`), their twin computes it."""
+    kern = accel.kernel("variants")
+    if kern is not None:
+        bounds = _kernel_bounds(chain)
+        if bounds is not None:
+            return _variants_compiled(kern, bounds, sol)
     expand = _expand_fn(chain)
     qf = sol.q.reshape(-1).tolist()
     ok = sol.within_limits.tolist()

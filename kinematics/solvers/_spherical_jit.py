@@ -360,12 +360,19 @@ def solve_rows(cf, ci, T, ref, tol, fo, bo, st):   # pragma: no cover - runs com
 
 @njit
 def solve_one(cf, ci, T, ref1, ref4, tol, fo, bo):   # pragma: no cover - runs compiled
-    """One pose into ``fo`` (10, 6) and ``bo`` (3, 8), a row's values in order (2-D, so that the
+    """One pose into ``fo`` (14, 6) and ``bo`` (3, 8), a row's values in order (2-D, so that the
     caller's views of them are plain rows: the joints ``fo[:8]``, valid ``bo[0]``, within
-    ``bo[1]``): its status, or -1 when :func:`rigid` refuses it (nothing is written then)."""
+    ``bo[1]``), then each branch's three measures in ``fo[10:14]`` ((8, 3) as a view): its
+    status, or -1 when :func:`rigid` refuses it (nothing is written then)."""
     if not rigid(T, tol):
         return -1
-    return pose(cf, ci, T, ref1, ref4, fo.reshape(60), bo.reshape(24))
+    f = fo.reshape(fo.size)
+    st = pose(cf, ci, T, ref1, ref4, f, bo.reshape(24))
+    for k in range(8):      # each branch's measures (sin theta5, shoulder, elbow) from f[60:84], for variants
+        f[60 + 3 * k] = f[48 + (k >> 1)]
+        f[61 + 3 * k] = f[54]
+        f[62 + 3 * k] = f[52 + ((k >> 1) & 1)]
+    return st
 
 
 @njit

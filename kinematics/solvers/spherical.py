@@ -332,7 +332,7 @@ def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool)
     _, solve_one, solve_checked, cf, ci, gc = compiled
     if T.dtype != np.float64 or not T.flags.c_contiguous:
         T = np.ascontiguousarray(T, dtype=np.float64)
-    fo = np.empty((10, 6))          # the row of NF values: joints fo[:8], then the measures
+    fo = np.empty((14, 6))          # the row of NF values (joints fo[:8], the measures), then per branch
     if check:                       # valid, within, the singularity flags, the FK guard's flags
         bo = np.empty((4, 8), dtype=bool)
         status = solve_checked(cf, ci, gc, T, ref1, ref4, ORTHONORMAL_TOL, fo, bo)
@@ -343,11 +343,13 @@ def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool)
         return None
     q, valid = fo[:8], bo[0]
     ok = bo[3].tolist() if check else None
-    m, m2 = fo[8:].tolist()         # the measures as the scalar path gives them: lists, expanded when asked
+    m, m2 = fo[8:10].tolist()       # the measures as the scalar path gives them: lists, expanded when asked
     f = bo[2].tolist()
-    return IKSolution.one_pose(chain, q, valid, bo[1], np.int64(status), np.float64(m2[1]), np.float64(m2[2]),
-                               (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)), (m2[0], (1, 1, 1)),
-                               (f[:4], (2, 2, 1)), (f[4], (1, 1, 1))), ok
+    sol = IKSolution.one_pose(chain, q, valid, bo[1], np.int64(status), np.float64(m2[1]), np.float64(m2[2]),
+                              (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)), (m2[0], (1, 1, 1)),
+                              (f[:4], (2, 2, 1)), (f[4], (1, 1, 1)))
+    sol.__dict__["_branch_measures"] = fo[10:].reshape(8, 3)   # for the compiled variants (kinematics.variants)
+    return sol, ok
 
 
 def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:
