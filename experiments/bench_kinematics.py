@@ -30,7 +30,7 @@ alternately on the tree at DIR (e.g. ``git archive bc7fba8 | tar -x -C /tmp/ik-b
 one, ``--rounds`` times each in fresh processes, and prints the best of each and old / new.
 
 Run: ``python experiments/bench_kinematics.py [--quick] [--robot NAME] [--opw PATH]``, or
-``python experiments/bench_kinematics.py --single [--robot NAME[,NAME...]] [--base-tree DIR] [--rounds N]``. Prints a table; each
+``python experiments/bench_kinematics.py --single [--robot NAME[,NAME...]] [--base-tree DIR] [--rounds N]`` (with ``SIXR_ACCEL=1``: this tree's rows with the compiled kernels, ``kinematics.accel``). Prints a table; each
 figure is the best of several repetitions (absolute times drift here by up to 2x, ratios
 against the same-run baseline do not). ``--quick`` uses small sizes (the test suite runs it).
 """
@@ -267,6 +267,12 @@ def single_rows(robot, quick: bool) -> dict[str, float]:
     """Seconds of CPU time per pose of each of :data:`SINGLE_ROWS` and of ``np.add`` of two
     6-vectors (key ``np``), best of several repetitions over 20 random poses in the limits."""
     from planner.views import ik_view
+    try:                                    # SIXR_ACCEL=1: the compiled kernels, loaded before the timing
+        from kinematics import accel
+        if accel.setting():
+            accel.enable()
+    except ImportError:                     # (a base tree from before them)
+        pass
     clock = time.process_time
     reps = 3 if quick else 15
     rng = np.random.default_rng(0)
