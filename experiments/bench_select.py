@@ -361,6 +361,9 @@ def main(argv=None) -> int:
     ap.add_argument("--no-baselines", action="store_true",
                     help="time select only (no plain-Python, dijkstra or large-pair runs): for comparing two trees of "
                          "the code in one session, each with its own PYTHONPATH")
+    ap.add_argument("--kernels", action="store_true",
+                    help="with --no-baselines: also the rows of the compiled kernels against the numpy path (the full "
+                         "run always prints them)")
     args = ap.parse_args(argv)
     robot = robots.load(args.robot)
     rows = QUICK_ROWS if args.quick else FULL_ROWS
@@ -368,7 +371,10 @@ def main(argv=None) -> int:
         rows = [tuple(int(x) for x in r.lower().split("x")) for r in args.rows.split(",")]
     profiles = args.profiles.split(",") if args.profiles else PROFILES
     if args.no_baselines:
-        return select_only(robot, rows, profiles)
+        rc = select_only(robot, rows, profiles)
+        if args.kernels:
+            kernel_rows(robot, rows, profiles, 3)
+        return rc
     W_py = args.py_waypoints or (20 if args.quick else 200)
     reps = 3
     try:

@@ -59,6 +59,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import accel
+from ..codegen import by_value
 from ..chain import Chain
 from ..errors import ChainError, KinematicsError
 from ..fk import fk_check_single
@@ -287,8 +288,8 @@ def _compiled(chain: Chain, C: IKConstants, JM: JointMap):
     if kern is None:
         return None
     P = chain.__dict__.get("_ik_spherical_kernel")
-    if P is None:
-        params, gc = kernel_params(C, JM), guard_params(chain)
+    if P is None:     # once per set of chain numbers (a new chain with the same tool reuses them)
+        params, gc = by_value("spherical kernel", chain, lambda c: (kernel_params(C, JM), guard_params(c)))
         P = (*kern, params[0], params[1], gc) if params is not None and gc is not None else ()
         object.__setattr__(chain, "_ik_spherical_kernel", P)   # a cache on the frozen chain
     return P or None
