@@ -29,6 +29,23 @@ bit for bit (tested on random inputs, ties included):
   says it is ready.
 * Without either, nothing here imports numba: the CLI's cold path is unchanged.
 
+The kernels (each beside the numpy or plain-float path it replaces, which stays the reference):
+
+* ``minplus`` and ``pairwise``: the selection DP's min-plus step over a batch of rungs and its
+  joint-distance matrices (:mod:`planner.selection.select`, :mod:`planner.selection.costs`);
+* ``spherical_ik``: the spherical-wrist solver, batches (:mod:`kinematics.solvers._spherical_jit`,
+  on threads: it releases the GIL) and one pose, with the FK guard for ``check=True``;
+* ``variants``: one pose's 2 pi equivalents (:mod:`kinematics._variants_jit`).
+
+Measured, same runs, alternating (``experiments/bench_kinematics.py``, ``bench_select.py``):
+one pose's ``ik`` 30.6 -> 8.3 us; the ``/v1/ik`` computation (``ik(T, check=True)`` and
+``variants``) 116 -> 20 us; a batch 0.82 -> 0.79 us a pose on one thread (libm's ``atan2``, 18 a
+pose at ~32 ns, is most of either) and 0.53 -> 0.41 us on two; selection 10,000 x 64 0.36 ->
+0.24 s and 100,000 x 16 0.76 -> 0.34 s (uniform profile), the first call as fast as the later
+ones. Costs: a service worker starts in 0.97 s instead of 0.42 and holds ~127 MB more (numba and
+LLVM; part of it shared library pages), and the first process after an install compiles the
+kernels, 10.8 s, into numba's cache.
+
 Why here: the kernels serve the kinematics (IK) and the planner (the DP), so the switch lives in
 the lower package. DESIGN.md keeps ``kinematics/`` free of global state; this switch is the one
 exception, on purpose: it is process-wide (a service worker turns it on once), and it changes no
