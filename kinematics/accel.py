@@ -104,25 +104,41 @@ def _numba_or_error():
 def enable(required: bool = True) -> bool:
     """Turn the compiled kernels on and load every one of them (from numba's cache, compiling
     the first time), so that no later call pays for it. ``required=False``: stay off, without
-    an error, when numba is missing or ``SIXR_ACCEL`` says 0. Returns whether they are on."""
+    an error, when numba is missing, ``SIXR_ACCEL`` says 0, or a kernel fails to build (numba or
+    LLVM refusing something on this machine: the numpy paths serve, the reason is kept in
+    :func:`why_off`). Returns whether they are on."""
     env = setting()
     if env is False and not required:
         return False
     with _lock:
         try:
             _numba_or_error()
-        except AccelError:
+        except AccelError as exc:
             if required:
                 raise
-            _state["on"] = False
+            _state["on"], _state["why_off"] = False, str(exc)
             return False
         _state["on"] = True
-    for name in KERNELS:
-        kernel(name)
-        warm = _WARM.get(name)
-        if warm is not None:
-            warm(kernel(name))
+    try:
+        for name in KERNELS:
+            warm = _WARM.get(name)
+            k = kernel(name)
+            if warm is not None:
+                warm(k)
+    except Exception as exc:   # the accelerator is optional: a service must start without it
+        why = str(exc) if isinstance(exc, AccelError) else f"a compiled kernel failed to build: {type(exc).__name__}: {exc}"
+        with _lock:
+            _state["on"], _state["why_off"] = False, why
+        if required:
+            raise AccelError(why) from exc
+        return False
     return True
+
+
+def why_off() -> str | None:
+    """Why the last :func:`enable` left the kernels off (numba missing, a kernel that failed to
+    build), or None."""
+    return _state.get("why_off")
 
 
 def describe() -> str:
@@ -167,7 +183,12 @@ def kernel(name: str) -> Any:
             k = _state["kernels"].get(name)
             if k is None:
                 numba = _numba_or_error()
-                k = _state["kernels"][name] = KERNELS[name](numba)
+                try:
+                    k = KERNELS[name](numba)
+                except Exception as exc:
+                    raise AccelError(f"the compiled kernel {name!r} failed to build ({type(exc).__name__}: {exc}); "
+                                     f"unset {ENV} to plan on the numpy paths") from exc
+                _state["kernels"][name] = k
     return k
 
 
@@ -306,4 +327,4 @@ KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise, "sph
 _WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise, "spherical_ik": _warm_spherical_ik,
                               "variants": _warm_variants}
 
-__all__ = ["ENV", "AccelError", "setting", "describe", "enable", "disable", "active", "kernel", "KERNELS"]
+__all__ = ["ENV", "AccelError", "setting", "describe", "enable", "why_off", "disable", "active", "kernel", "KERNELS"]

@@ -120,3 +120,24 @@ def test_plans_with_the_kernels_equal_the_numpy_plans(job, tmp_path):
         if name == "plan.json":              # but the stages' wall times
             x, y = ({k: v for k, v in json.loads(z).items() if k != "stage_seconds"} for z in (x, y))
         assert x == y, name
+
+
+def test_a_kernel_that_fails_to_build_leaves_the_numpy_paths(monkeypatch):
+    """numba or LLVM refusing a kernel on some machine: the service's enable(required=False)
+    stays off with the reason kept (the workers still start and plan on numpy); enable() raises
+    an AccelError naming it. The kernels already loaded stay as they were."""
+    was = accel.active()
+    monkeypatch.delenv(accel.ENV, raising=False)     # (the suite's SIXR_ACCEL=0 would keep enable() from trying)
+
+    def broken(numba):
+        raise RuntimeError("no target for this CPU")
+    monkeypatch.setitem(accel.KERNELS, "broken", broken)
+    try:
+        assert accel.enable(required=False) is False
+        assert not accel.active() and "RuntimeError: no target for this CPU" in accel.why_off()
+        with pytest.raises(accel.AccelError, match="'broken' failed to build"):
+            accel.enable()
+        assert not accel.active()
+    finally:
+        monkeypatch.delitem(accel.KERNELS, "broken")
+        (accel.enable if was else accel.disable)()
