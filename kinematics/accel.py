@@ -35,7 +35,9 @@ The kernels (each beside the numpy or plain-float path it replaces, which stays 
   joint-distance matrices (:mod:`planner.selection.select`, :mod:`planner.selection.costs`);
 * ``spherical_ik``: the spherical-wrist solver, batches (:mod:`kinematics.solvers._spherical_jit`,
   on threads: it releases the GIL) and one pose, with the FK guard for ``check=True``;
-* ``variants``: one pose's 2 pi equivalents (:mod:`kinematics._variants_jit`).
+* ``variants``: one pose's 2 pi equivalents (:mod:`kinematics._variants_jit`);
+* ``sample``: the ptp time law's sampler (:mod:`planner.timing._sample_jit`, registered by
+  :mod:`planner.timing.trajectory` with :func:`register`: the planner's own kernel).
 
 Measured, same runs, alternating (``experiments/bench_kinematics.py``, ``bench_select.py``):
 one pose's ``ik`` 30.6 -> 8.3 us; the ``/v1/ik`` computation (``ik(T, check=True)`` and
@@ -327,4 +329,13 @@ KERNELS: dict[str, Callable] = {"minplus": _minplus, "pairwise": _pairwise, "sph
 _WARM: dict[str, Callable] = {"minplus": _warm_minplus, "pairwise": _warm_pairwise, "spherical_ik": _warm_spherical_ik,
                               "variants": _warm_variants}
 
-__all__ = ["ENV", "AccelError", "setting", "describe", "enable", "why_off", "disable", "active", "kernel", "KERNELS"]
+
+def register(name: str, builder: Callable, warm: Callable | None = None) -> None:
+    """Add a kernel of a package above this one (the planner's time-law sampler): ``builder(numba)``
+    builds it, ``warm(kernel)`` calls it once on the layouts its callers pass. :func:`enable`
+    loads every kernel registered by then (the service's workers import the time laws first)."""
+    KERNELS[name] = builder
+    if warm is not None:
+        _WARM[name] = warm
+
+__all__ = ["ENV", "AccelError", "setting", "describe", "enable", "why_off", "disable", "active", "kernel", "register", "KERNELS"]

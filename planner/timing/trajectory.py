@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from kinematics import accel
+
 
 @dataclass(frozen=True, eq=False)
 class PhaseSegment:
@@ -214,6 +216,22 @@ def phase_segment(traj) -> PhaseSegment:
 _EVAL_WORK = threading.local()
 
 
+def _sample_kernel(numba):
+    """The compiled :meth:`PhaseStack.evaluate_sorted` (:mod:`._sample_jit`)."""
+    from ._sample_jit import evaluate_sorted
+    return evaluate_sorted
+
+
+def _warm_sample_kernel(evaluate_sorted) -> None:
+    flat = np.zeros(8)
+    out = np.zeros((4, 1, 1))
+    evaluate_sorted(np.zeros(1, dtype=np.int64), np.zeros(1), 1, 7, flat, flat, flat, flat, flat, flat, np.ones(1),
+                    out[0], out[1], out[2], out[3])
+
+
+accel.register("sample", _sample_kernel, _warm_sample_kernel)
+
+
 def _eval_work(m: int, n: int):
     """:meth:`PhaseStack.evaluate_sorted`'s temporaries for ``m`` samples of ``n`` joints, (m, n)
     each: the flat index (int64), then five float buffers; carved from one buffer kept per thread
@@ -311,6 +329,13 @@ class PhaseStack:
         if m == 0:
             return out
         keys, joint, (starts, t1, j1, a1, v1, p1), end_min = getattr(self, "_tables", None) or self._sampling_tables()
+        compiled = accel.kernel("sample")
+        if compiled is not None and all(o.flags.c_contiguous for o in out):   # the same steps compiled (_sample_jit.py)
+            end = self.__dict__.get("_end_flat")
+            if end is None:
+                end = self._end_flat = np.ascontiguousarray(self.end, dtype=float).reshape(-1)
+            compiled(np.ascontiguousarray(seg, dtype=np.int64), tau, n, P, starts, t1, j1, a1, v1, p1, end, *out)
+            return out
         s0, s1 = int(seg[0]), int(seg[-1]) + 1
         key = np.empty(m, dtype=complex)
         key.real, key.imag = seg, tau
