@@ -227,11 +227,32 @@ def speed_rows(n: int, reps: int = 7) -> None:
     _, t, t_loop = paired(lambda: time_ptp(robot, path, fj, pl, 0.004),
                           lambda: plain_ruckig_passing_loop(robot, path, v, fj, 0.004), reps)
     print(f"{'time_ptp blended / ruckig through its v':<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} {t / t_loop:>6.1f}x  (ruckig's own share)")
+    _kernel_ptp_rows(robot, path, fj, pl, reps)
     tr, t_smooth, t_plain = paired(lambda: time_path(robot, path, fj, pl, mode="smooth"),
                                    lambda: plain_toppra(robot, path, fj), max(2, reps // 2))
     print(f"{'smooth+torque (verified) / plain toppra':<44} {t_smooth * 1e3:>8.2f} {t_plain * 1e3:>12.2f} "
           f"{t_smooth / t_plain:>6.2f}x  <= 1.3x  (cycle {tr.duration:.3f} s)")
 
+
+
+def _kernel_ptp_rows(robot, path, fj, pl, reps: int) -> None:
+    """The two ptp rows again with the compiled kernels on (``kinematics.accel``: the sampler),
+    against the same plain ruckig loop in the same run; skipped without numba, or when they
+    are already on (``SIXR_ACCEL=1``: the rows above are then the kernels' own)."""
+    import importlib.util
+    from kinematics import accel
+    from planner.timing.ptp import time_ptp
+    if accel.active() or importlib.util.find_spec("numba") is None:
+        return
+    accel.enable()
+    try:
+        for label, plv in (("  the same, compiled kernels on (pl=0)", np.zeros_like(pl)),
+                           ("  the same, compiled kernels on (blended)", pl)):
+            _, t, t_loop = paired(lambda plv=plv: time_ptp(robot, path, fj, plv, 0.004),
+                                  lambda: plain_ruckig_loop(robot, path, fj, 0.004), reps)
+            print(f"{label:<44} {t * 1e3:>8.2f} {t_loop * 1e3:>12.2f} {t / t_loop:>6.1f}x  <= 5x")
+    finally:
+        accel.disable()
 
 
 def linear_rows(n: int) -> None:

@@ -27,6 +27,8 @@ def test_bench_kinematics_quick():
     res = run("bench_kinematics.py", "--quick")
     assert res.returncode == 0, res.stderr
     assert "IK poses/s" in res.stdout and "pinocchio" in res.stdout and "   general " in res.stdout
+    assert "compiled kernels (kinematics.accel" in res.stdout           # the kernels' rows, same run
+    assert "the same bytes with and without the kernels: True" in res.stdout
 
 
 def test_paper_b80_compares_the_two_arms(tmp_path):
@@ -59,6 +61,9 @@ def test_bench_select_quick():
     res = run("bench_select.py", "--quick")
     assert res.returncode == 0, res.stderr
     assert "waypoints" in res.stdout
+    kernels = res.stdout.split("compiled kernels (kinematics.accel", 1)[1]   # the kernels' rows: the same answers
+    rows = [ln for ln in kernels.splitlines() if ln.strip().endswith(("yes", "NO"))]
+    assert rows and all(ln.strip().endswith("yes") for ln in rows), kernels
 
 
 def test_bench_timing_quick():
@@ -66,6 +71,7 @@ def test_bench_timing_quick():
     assert res.returncode == 0, res.stderr
     assert "ptp blend casadi" in res.stdout and "smooth (toppra)" in res.stdout
     assert "grid half MOVL" in res.stdout and "one MOVL move costs" in res.stdout
+    assert "the same, compiled kernels on (blended)" in res.stdout
 
 
 def test_bench_linear():
