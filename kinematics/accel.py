@@ -44,9 +44,10 @@ one pose's ``ik`` 30.6 -> 8.3 us; the ``/v1/ik`` computation (``ik(T, check=True
 ``variants``) 116 -> 20 us; a batch 0.82 -> 0.79 us a pose on one thread (libm's ``atan2``, 18 a
 pose at ~32 ns, is most of either) and 0.53 -> 0.41 us on two; selection 10,000 x 64 0.36 ->
 0.24 s and 100,000 x 16 0.76 -> 0.34 s (uniform profile), the first call as fast as the later
-ones. Costs: a service worker starts in 0.97 s instead of 0.42 and holds ~127 MB more (numba and
-LLVM; part of it shared library pages), and the first process after an install compiles the
-kernels, 10.8 s, into numba's cache.
+ones; ``time_ptp`` of 200 moves against a plain ruckig loop 4.3x -> 4.0x (pl = 0) and 5.1x ->
+4.8x (blended, ``bench_timing.py``). Costs: a service worker starts in 1.13 s instead of 0.47
+and holds ~127 MB more (numba and LLVM; part of it shared library pages), and the first process
+after an install compiles the kernels, ~13 s, into numba's cache.
 
 Why here: the kernels serve the kinematics (IK) and the planner (the DP), so the switch lives in
 the lower package. DESIGN.md keeps ``kinematics/`` free of global state; this switch is the one
