@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from kinematics import accel
 from kinematics.labels import BRANCH_LABELS
 from kinematics.variants import Variants
 
-from kinematics import accel
 from .weights import Profile
 
 if TYPE_CHECKING:

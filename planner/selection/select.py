@@ -33,9 +33,9 @@ from enum import StrEnum
 import numpy as np
 
 import kinematics
+from kinematics import accel
 from kinematics.labels import BRANCH_LABELS
 
-from kinematics import accel
 from .candidates import Candidates
 from .costs import EDGE_TERMS, NODE_TERMS, READS, SHORT_ROWS, Context, Scratch, Side, crosses_pi_multiple, theta5_dh
 from .weights import Profile
