@@ -141,3 +141,24 @@ def test_a_kernel_that_fails_to_build_leaves_the_numpy_paths(monkeypatch):
     finally:
         monkeypatch.delitem(accel.KERNELS, "broken")
         (accel.enable if was else accel.disable)()
+
+
+@pytest.mark.parametrize("raw, want", [("0", "numpy (SIXR_ACCEL=0)"), (None, "compiled")])
+def test_health_says_what_each_worker_computes_with(monkeypatch, tmp_path, raw, want):
+    """GET /v1/health reports each planner worker's path as the worker said when it became
+    ready: the compiled kernels (the default with numba installed) or numpy and why."""
+    import tomllib
+
+    from fastapi.testclient import TestClient
+
+    from planner.service import create_app
+    if raw is None:
+        monkeypatch.delenv(accel.ENV, raising=False)
+    else:
+        monkeypatch.setenv(accel.ENV, raw)
+    job = tomllib.loads((ROOT / "experiments/jobs/paper_box.toml").read_text())
+    with TestClient(create_app(tmp_path / "d", workers=2)) as c:
+        assert c.post("/v1/plan", json={"job": job}).status_code == 200      # (the workers are ready)
+        health = c.get("/v1/health").json()
+    assert health["status"] == "ok" and len(health["kernels"]) == 2
+    assert want in health["kernels"] and set(health["kernels"]) <= {want, None}   # (None: a worker not started yet)

@@ -110,6 +110,7 @@ class _Worker:
         self.runner, self.index = runner, index
         self.proc: Any = None   # a SpawnProcess while started
         self.conn: Any = None   # our end of its pipe (a multiprocessing Connection)
+        self.kernels: str | None = None   # what the process computes with, as it said when ready (work.kernels_state)
         self.thread = threading.Thread(target=self._keep, name=f"sixr-keeper-{index}", daemon=True)
 
     # --- the process
@@ -120,7 +121,7 @@ class _Worker:
                               daemon=True)   # daemonic: multiprocessing terminates it if the service exits without a drain
         proc.start()
         there.close()   # the child holds its end; ours sees EOF when it dies
-        self.proc, self.conn = proc, here
+        self.proc, self.conn, self.kernels = proc, here, None
 
     def _ready(self) -> str | None:
         """Start the process unless it is alive; None once it reported ready, else why not."""
@@ -138,9 +139,10 @@ class _Worker:
             msg = self.conn.recv()
         except (EOFError, OSError):
             msg = None
-        if msg != ("ready",):
+        if not (isinstance(msg, tuple) and len(msg) == 2 and msg[0] == "ready"):
             self._stop_process(terminate=True)
             return f"a planner worker process failed to start (it said {msg!r})"
+        self.kernels = msg[1]
         return None
 
     def _discard(self) -> None:
@@ -502,6 +504,11 @@ class JobRunner:
             if not all((out_dir / f).exists() for f in files):
                 await self.run(work.plan_job, await self.db(self.store.request, jid), str(out_dir))
         self._render_locks.pop(jid, None)
+
+    def kernels(self) -> list[str | None]:
+        """What each worker computes with (``"compiled"``, or ``"numpy (why)"``), as it said when it
+        last became ready; None for one that has not yet."""
+        return [k.kernels if k.proc is not None else None for k in self._keepers]
 
     def worker_pids(self) -> list[int]:
         """The process ids of the workers now started (for tests and the benchmark)."""

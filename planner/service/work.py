@@ -45,9 +45,19 @@ def init_worker(parent_pid: int | None = None) -> None:
         threading.Thread(target=watch, name="sixr-parent-watch", daemon=True).start()
 
 
+def kernels_state() -> str:
+    """What this worker computes with: ``"compiled"`` (the kernels of :mod:`kinematics.accel`
+    loaded), or ``"numpy"`` and why (``GET /v1/health`` reports it per worker)."""
+    from kinematics import accel
+    if accel.active():
+        return "compiled"
+    why = accel.why_off() or ("SIXR_ACCEL=0" if accel.setting() is False else "off")
+    return f"numpy ({why})"
+
+
 def worker_main(conn, parent_pid: int | None = None) -> None:
     """A worker process's life (the target of :class:`~planner.service.runner.JobRunner`'s
-    processes): warm up, say ``("ready",)``, then answer one task at a time from ``conn``, a
+    processes): warm up, say ``("ready", kernels)`` (:func:`kernels_state`), then answer one task at a time from ``conn``, a
     ``(fn, args, kw, jid)`` tuple, with ``("ok", result)`` or ``("raise", exception)``, the job's
     stages as ``("stage", jid, stage, fraction)`` on the way; ``None`` or a closed pipe ends it.
     The service stops a task past its time-out by terminating this process (it shares nothing
@@ -56,7 +66,7 @@ def worker_main(conn, parent_pid: int | None = None) -> None:
     _conn = conn
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C on a terminal reaches the whole group: the service drains, not us
     init_worker(parent_pid)
-    conn.send(("ready",))
+    conn.send(("ready", kernels_state()))
     while True:
         try:
             msg = conn.recv()

@@ -66,7 +66,10 @@ def library_robot(name: str, tool_mm: float | None = None, tool: dict | None = N
 
 @router.get(f"{API}/health")
 def health(request: Request):
-    return {"status": "ok", "version": request.app.version}
+    # kernels: what each planner worker computes with ("compiled": kinematics.accel's kernels,
+    # or "numpy (why)"; null for one not started yet: workers start when work first needs them)
+    runner = getattr(request.app.state, "runner", None)
+    return {"status": "ok", "version": request.app.version, "kernels": runner.kernels() if runner is not None else []}
 
 
 @router.get(f"{API}/robots")
