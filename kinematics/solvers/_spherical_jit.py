@@ -11,11 +11,15 @@ import math
 import numba
 import numpy as np
 
-from .spherical_kernel import (F_2SOFF4, F_A1, F_A2, F_A2L2, F_ABSE, F_B1, F_B5HI, F_B5LO, F_B6, F_CF, F_CPHI, F_E,
+from ..status import BEYOND_REACH_INT as ST_BEYOND
+from ..status import INSIDE_MIN_RADIUS_INT as ST_INSIDE
+from ..status import OK_INT as ST_OK
+from ..status import OUTSIDE_LIMITS_INT as ST_OUTSIDE
+from .spherical_kernel import (F_2SOFF4, F_A1, F_A2, F_A2L2, F_ABSE, F_B1, F_B6, F_CF, F_CPHI, F_E,
                                F_HI, F_INV2A2L, F_INVL, F_L, F_LO, F_OFF, F_PHI, F_PK, F_PL, F_REACHTOL, F_RK, F_RL,
                                F_RMAX, F_RMIN, F_S4, F_S5, F_SA1, F_SA3, F_SG, F_SHTOL, F_SPHI, F_SS2, F_WS,
                                I_B5DOWN, I_B5MODE, I_B5UP, I_CI, I_CJ, I_DOWN, I_IDL, I_IDR, I_KIND, I_MODE,
-                               I_NCOUPLE, I_UP, INV_TWO_PI, PI, ST_BEYOND, ST_INSIDE, ST_OK, ST_OUTSIDE, TWO_PI,
+                               I_NCOUPLE, I_UP, INV_TWO_PI, PI, TWO_PI,
                                G_A, G_B, G_C, G_CA, G_NC, G_OFF, G_POS2, G_ROT, G_SA, G_SG, G_T0, G_TT)
 
 njit = numba.njit(cache=True, nogil=True, error_model="numpy")

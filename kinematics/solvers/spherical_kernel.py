@@ -29,11 +29,6 @@ import math
 
 import numpy as np
 
-# the statuses the compiled solver returns (read by ._spherical_jit)
-from ..status import BEYOND_REACH_INT as ST_BEYOND
-from ..status import INSIDE_MIN_RADIUS_INT as ST_INSIDE
-from ..status import OK_INT as ST_OK
-from ..status import OUTSIDE_LIMITS_INT as ST_OUTSIDE
 from ..tolerances import REACH_TOL_M, SHOULDER_SINGULAR_M, WRIST_SINGULAR_SIN
 
 PI = math.pi
