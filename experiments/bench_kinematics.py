@@ -198,9 +198,8 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
     this run, alternating, on the same poses: the single-pose ik, the /v1/ik computation, and
     the batched IK on one thread and two (wall clock) and in CPU time; the answers compared
     bit for bit (the kernels' claim). Skipped without numba."""
-    import importlib.util
     from kinematics import accel
-    if importlib.util.find_spec("numba") is None:
+    if not accel.installed():
         print("\ncompiled kernels: skipped (numba is not installed: pip install 'sixr-planner[fast]')")
         return
     was = accel.active()

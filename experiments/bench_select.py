@@ -502,9 +502,8 @@ def kernel_rows(robot, rows, profiles, reps: int) -> None:
     distances) against the numpy path in this run, alternating, on the same seeded ladders; the
     first call of each (the kernels loaded by ``enable()`` before it) and the answers compared
     (indices, cost and breakdown bit for bit). Skipped without numba."""
-    import importlib.util
     from kinematics import accel
-    if importlib.util.find_spec("numba") is None:
+    if not accel.installed():
         print("\ncompiled kernels: skipped (numba is not installed: pip install 'sixr-planner[fast]')")
         return
     was = accel.active()

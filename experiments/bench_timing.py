@@ -239,10 +239,9 @@ def _kernel_ptp_rows(robot, path, fj, pl, reps: int) -> None:
     """The two ptp rows again with the compiled kernels on (``kinematics.accel``: the sampler),
     against the same plain ruckig loop in the same run; skipped without numba, or when they
     are already on (``SIXR_ACCEL=1``: the rows above are then the kernels' own)."""
-    import importlib.util
     from kinematics import accel
     from planner.timing.ptp import time_ptp
-    if accel.active() or importlib.util.find_spec("numba") is None:
+    if accel.active() or not accel.installed():
         return
     accel.enable()
     try:

@@ -144,14 +144,19 @@ def why_off() -> str | None:
     return _state.get("why_off")
 
 
+def installed() -> bool:
+    """Whether numba can be imported here, found without importing it."""
+    import importlib.util
+    return importlib.util.find_spec("numba") is not None
+
+
 def describe() -> str:
     """What :func:`enable` with ``required=False`` will do in a new process, in words, without
     importing numba (``sixr serve`` prints it): an :class:`AccelError` when ``SIXR_ACCEL`` is
     malformed."""
-    import importlib.util
     if setting() is False:
         return f"numpy (compiled kernels off: {ENV}=0)"
-    if importlib.util.find_spec("numba") is None:
+    if not installed():
         return "numpy (compiled kernels off: numba is not installed; pip install 'sixr-planner[fast]')"
     return "compiled (numba; kinematics.accel)"
 
@@ -339,4 +344,4 @@ def register(name: str, builder: Callable, warm: Callable | None = None) -> None
     if warm is not None:
         _WARM[name] = warm
 
-__all__ = ["ENV", "AccelError", "setting", "describe", "enable", "why_off", "disable", "active", "kernel", "register", "KERNELS"]
+__all__ = ["ENV", "AccelError", "setting", "describe", "installed", "enable", "why_off", "disable", "active", "kernel", "register", "KERNELS"]

@@ -35,6 +35,19 @@ SOLVABLE = [n for n in ROBOT_NAMES if solver_class(load(n)) is not None]
 SPHERICAL = [n for n in SOLVABLE if solver_class(load(n)) == "spherical"]
 
 
+@pytest.fixture
+def kernels():
+    """``switch(on)``: the compiled kernels (kinematics.accel) on or off for this test, as it
+    needs them; the state it found is restored after it (the suite runs with them off)."""
+    from kinematics import accel
+    was = accel.active()
+
+    def switch(on: bool) -> None:
+        (accel.enable if on else accel.disable)()
+    yield switch
+    switch(was)
+
+
 @pytest.fixture(scope="module")
 def paper_path():
     """The paper job's path as the paper profile selects it: (robot, joints (W + 1, 6) from the

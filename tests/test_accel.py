@@ -87,7 +87,7 @@ def test_serve_refuses_a_malformed_setting(tmp_path):
 
 
 @pytest.mark.parametrize("job", ["paper", "grid"])
-def test_plans_with_the_kernels_equal_the_numpy_plans(job, tmp_path):
+def test_plans_with_the_kernels_equal_the_numpy_plans(kernels, job, tmp_path):
     """The paper job and a 600-waypoint grid job planned with the kernels off and on: the same
     selection and samples bit for bit, the same files byte for byte (plan.json but its stages'
     wall times)."""
@@ -97,14 +97,10 @@ def test_plans_with_the_kernels_equal_the_numpy_plans(job, tmp_path):
     from planner.outputs.files import write_outputs
     from planner.pipeline import plan
     j = load_job(str(ROOT / "experiments/jobs/paper_box.toml")) if job == "paper" else parse_job(grid_job(600))
-    was = accel.active()
-    try:
-        accel.disable()
-        a = plan(j)
-        accel.enable()
-        b = plan(j)
-    finally:
-        (accel.enable if was else accel.disable)()
+    kernels(False)
+    a = plan(j)
+    kernels(True)
+    b = plan(j)
     sa, sb = a.selection.selection, b.selection.selection
     assert sa.cost == sb.cost and sa.breakdown == sb.breakdown
     np.testing.assert_array_equal(sa.index, sb.index)

@@ -126,25 +126,32 @@ def test_v1_ik_computation_is_the_old_answer(name, tool):
         assert_same_variants(kinematics.variants(chain, new), ref.variants_one(chain, old))
 
 
+def bumped_joints(robot, n: int, cases_seed: int, rng_seed: int):
+    """``(chain, qq (8, 6), valid (8,), T, want)`` for the answers (the old code's, check=True)
+    of :func:`cases`: the joints (zeros where a branch does not exist) with one random joint
+    moved by 0, 1e-13, 1e-10, 3e-10, 1e-9 or 1e-6 rad, so that a guard's flags fall on both
+    sides of its tolerances, and ``want`` the old guard's flags for them."""
+    rng = np.random.default_rng(rng_seed)
+    for chain, T, q_ref in cases(robot, n, cases_seed):
+        sol = ref.ik_one(chain, T, q_ref=q_ref, check=True)
+        q = np.where(sol.valid[:, None], sol.q, 0.0)
+        for bump in (0.0, 1e-13, 1e-10, 3e-10, 1e-9, 1e-6):
+            qq = q.copy()
+            qq[rng.integers(0, 8), rng.integers(0, 6)] += bump
+            yield chain, qq, sol.valid, T, ref.fk_check_single(chain, qq.reshape(-1).tolist(), sol.valid.tolist(), T.tolist())
+
+
 @pytest.mark.parametrize("tool", [None, 137.5, 20.0, "tilted"])
 @pytest.mark.parametrize("name", SPHERICAL)
 def test_fk_guard_flags_are_the_old_flags(name, tool):
     """The scalar FK guard on joints moved off the solution by 0, 1e-13, 1e-10, 3e-10, 1e-9
     or 1e-6 rad (flags on both sides of the tolerance): the old guard's flags, for each tool."""
     from kinematics.fk import fk_check_single
-    robot = tooled(load(name), tool)
-    rng = np.random.default_rng(4)
     n = 0
-    for chain, T, q_ref in cases(robot, 80, 41):
-        sol = ref.ik_one(chain, T, q_ref=q_ref, check=True)
-        q = np.where(sol.valid[:, None], sol.q, 0.0)
-        for bump in (0.0, 1e-13, 1e-10, 3e-10, 1e-9, 1e-6):
-            qq = q.copy()
-            qq[rng.integers(0, 8), rng.integers(0, 6)] += bump
-            args = (chain, qq.reshape(-1).tolist(), sol.valid.tolist(), T.tolist())
-            got = fk_check_single(*args)
-            assert got == ref.fk_check_single(*args)
-            n += not all(got)
+    for chain, qq, valid, T, want in bumped_joints(tooled(load(name), tool), 80, 41, 4):
+        got = fk_check_single(chain, qq.reshape(-1).tolist(), valid.tolist(), T.tolist())
+        assert got == want
+        n += not all(got)
     assert n > 0
 
 

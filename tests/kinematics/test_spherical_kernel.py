@@ -12,24 +12,13 @@ import pytest
 import _single_reference as ref
 import kinematics
 from conftest import SPHERICAL, load
-from kinematics import accel
 from kinematics.errors import KinematicsError
 from kinematics.solvers.spherical import CHUNK
-from test_single_reference import MEASURES, assert_identical, assert_same_variants, bad_poses, cases, same_array, tooled
+from test_single_reference import (MEASURES, assert_identical, assert_same_variants, bad_poses, bumped_joints, cases,
+                                   same_array, tooled)
 
 FIELDS = ("q", "valid", "within_limits", "status", "reach_excess_m", "inner_deficit_m") + MEASURES
 
-
-@pytest.fixture
-def kernels():
-    """A function ``(on) -> None`` switching the kernels; the state is restored afterwards."""
-    was = accel.active()
-    accel.enable()
-
-    def switch(on: bool) -> None:
-        (accel.enable if on else accel.disable)()
-    yield switch
-    switch(was)
 
 
 def assert_batches_identical(a, b):
@@ -120,17 +109,10 @@ def test_compiled_fk_guard_flags_are_the_old_flags(kernels, name, tool):
     from kinematics.solvers.spherical_kernel import guard_params
     robot = tooled(load(name), tool)
     gc = guard_params(robot.chain)
-    rng = np.random.default_rng(14)
     n = 0
-    for chain, T, q_ref in cases(robot, 80, 43):
-        sol = ref.ik_one(chain, T, q_ref=q_ref, check=True)
-        q = np.where(sol.valid[:, None], sol.q, 0.0)
-        for bump in (0.0, 1e-13, 1e-10, 3e-10, 1e-9, 1e-6):
-            qq = q.copy()
-            qq[rng.integers(0, 8), rng.integers(0, 6)] += bump
-            want = ref.fk_check_single(chain, qq.reshape(-1).tolist(), sol.valid.tolist(), T.tolist())
-            ok = np.empty(8, dtype=bool)
-            jit.fk_guard(gc, qq, np.array(sol.valid), np.ascontiguousarray(T, dtype=float), ok)
-            assert ok.tolist() == want
-            n += not all(want)
+    for chain, qq, valid, T, want in bumped_joints(robot, 80, 43, 14):
+        ok = np.empty(8, dtype=bool)
+        jit.fk_guard(gc, qq, np.array(valid), np.ascontiguousarray(T, dtype=float), ok)
+        assert ok.tolist() == want
+        n += not all(want)
     assert n > 0

@@ -12,18 +12,8 @@ import pytest
 import _single_reference as ref
 import kinematics
 from conftest import SOLVABLE, SPHERICAL, load
-from kinematics import accel
 from test_single_reference import assert_same_variants, cases, tooled
 
-
-@pytest.fixture
-def kernels():
-    was = accel.active()
-
-    def switch(on: bool) -> None:
-        (accel.enable if on else accel.disable)()
-    yield switch
-    switch(was)
 
 
 @pytest.mark.parametrize("name", SOLVABLE)

@@ -16,13 +16,6 @@ from planner.selection.weights import PROFILES
 from test_select_batched import ALL_TERMS, STEP, ladder, ref_select
 
 
-@pytest.fixture
-def kernels_on():
-    was = accel.active()
-    accel.enable()
-    yield
-    (accel.enable if was else accel.disable)()
-
 
 def numpy_minplus(E, acc, nodes):
     """The numpy loop of select._recursion (add, first argmin, its value, plus the nodes)."""
@@ -41,7 +34,8 @@ def numpy_minplus(E, acc, nodes):
 
 @pytest.mark.parametrize("case", ["ties", "random", "inf", "nan", "one"])
 @pytest.mark.parametrize("with_nodes", [False, True])
-def test_minplus_kernel_equals_the_numpy_loop(kernels_on, case, with_nodes):
+def test_minplus_kernel_equals_the_numpy_loop(kernels, case, with_nodes):
+    kernels(True)
     rng = np.random.default_rng(len(case) * 11 + with_nodes)
     n, kp = {"one": (1, 1)}.get(case, (37, 19))
     if case == "ties":                      # small integers: many exact ties, the first must win
@@ -67,22 +61,19 @@ def test_minplus_kernel_equals_the_numpy_loop(kernels_on, case, with_nodes):
 
 
 @pytest.mark.parametrize("metric", ["cityblock", "chebyshev"])
-def test_pairwise_kernel_equals_numpy_and_scipy(metric):
+def test_pairwise_kernel_equals_numpy_and_scipy(kernels, metric):
     """costs.pairwise with the kernel on against the same call with it off and against cdist:
     batches, a broadcast "from" side, short and long rows (both numpy layouts), NaN."""
     rng = np.random.default_rng(3)
     for B, Kb, Ka, Ba in [(9, 16, 11, 9), (9, 16, 11, 1), (3, 64, 64, 3), (2, 1, 300, 2), (1, 40, 1, 1)]:
         XB, XA = rng.uniform(-7, 7, (B, Kb, 6)), rng.uniform(-7, 7, (Ba, Ka, 6))
         XB[0, 0, 2] = np.nan
-        accel.disable()
+        kernels(False)
         want = pairwise(XB, XA, metric)
-        accel.enable()
-        try:
-            got = pairwise(XB, XA, metric)
-            out = np.full((B, Kb, Ka), 7.0)
-            assert pairwise(XB, XA, metric, out) is out
-        finally:
-            accel.disable()
+        kernels(True)
+        got = pairwise(XB, XA, metric)
+        out = np.full((B, Kb, Ka), 7.0)
+        assert pairwise(XB, XA, metric, out) is out
         assert got.tobytes() == want.tobytes() and out.tobytes() == want.tobytes()
         for k in range(B):                  # (cdist's chebyshev drops a NaN: its row is left out)
             r0 = 1 if k == 0 else 0
@@ -92,7 +83,7 @@ def test_pairwise_kernel_equals_numpy_and_scipy(metric):
 
 @pytest.mark.parametrize("profile", ["uniform", "paper", "time", "singularity-averse", "all", "step"])
 @pytest.mark.parametrize("sizes", ["equal", "mixed", "large"])
-def test_select_with_kernels_equals_numpy_and_the_reference(profile, sizes):
+def test_select_with_kernels_equals_numpy_and_the_reference(kernels, profile, sizes):
     """select() with the kernels on: the reference recursion's path and cost, and the very
     Selection of the numpy path (cost, breakdown, joints), with and without ``Candidates.flat``."""
     robot = load("kuka_kr6_r700_sixx", 0.0)
@@ -101,16 +92,13 @@ def test_select_with_kernels_equals_numpy_and_the_reference(profile, sizes):
     K = {"equal": [16] * 300, "mixed": list(rng.integers(1, 40, 300)), "large": [3, 300, 2, 260, 290, 1, 270]}[sizes]
     cands = ladder(robot, K, seed=len(profile) * 2 + len(sizes))
     fj = rng.uniform(10, 100, len(K))
-    accel.disable()
+    kernels(False)
     plain = select(robot, cands, p, robot.home, fj)
     ref = ref_select(robot, cands, p, robot.home, fj)
-    accel.enable()
-    try:
-        fast = select(robot, cands, p, robot.home, fj)
-        _ = cands.flat
-        fast_flat = select(robot, cands, p, robot.home, fj)
-    finally:
-        accel.disable()
+    kernels(True)
+    fast = select(robot, cands, p, robot.home, fj)
+    _ = cands.flat
+    fast_flat = select(robot, cands, p, robot.home, fj)
     for got in (fast, fast_flat):
         assert got.status == plain.status and got.failed == plain.failed
         if isinstance(ref[0], str):

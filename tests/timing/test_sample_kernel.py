@@ -11,22 +11,12 @@ import numpy as np
 import pytest
 
 from bench_timing import grid_job
-from kinematics import accel
 from planner.job import load_job, parse_job
 from planner.pipeline import plan
 from planner.timing.trajectory import PhaseSegment, PhaseStack
 
 from conftest import ROOT
 
-
-@pytest.fixture
-def kernels():
-    was = accel.active()
-
-    def switch(on: bool) -> None:
-        (accel.enable if on else accel.disable)()
-    yield switch
-    switch(was)
 
 
 def sample_points(stack, rng):
