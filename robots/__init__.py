@@ -215,8 +215,15 @@ def _finite(x, what: str) -> float:
 
 
 def names() -> list[str]:
-    """Names of the robots in the library, sorted."""
-    return sorted(p.stem for p in DATA_DIR.glob("*.toml"))
+    """Names of the robots in the library, sorted (read again when the folder's mtime changes:
+    a file added, removed or renamed; a service asks on every request)."""
+    mtime = DATA_DIR.stat().st_mtime_ns
+    if _NAMES[0] != mtime:
+        _NAMES[:] = [mtime, sorted(p.stem for p in DATA_DIR.glob("*.toml"))]
+    return list(_NAMES[1])
+
+
+_NAMES: list = [None, []]   # [the folder's mtime, its names]
 
 
 def resolve(name_or_path: str | Path) -> Path:
@@ -249,23 +256,41 @@ def load(name_or_path: str | Path, *, tool_length_mm: float | None = None, T_fla
         A full tool transform in metres instead of a length.
     """
     path = resolve(name_or_path)
-    spec = _load_file(path)
+    spec, key = _load_file(path)
     if tool_length_mm is not None or T_flange_tcp is not None:
-        try:
-            spec = spec.with_tool(tool_length_mm=tool_length_mm, T_flange_tcp=T_flange_tcp)
-        except (ValueError, KinematicsError) as exc:
-            raise RobotFileError(f"{path}: tool: {exc}") from None
+        try:        # the tool's numbers as a key (a tool that is not numbers goes to with_tool's refusal)
+            tkey = (key, tool_length_mm, None if T_flange_tcp is None else np.asarray(T_flange_tcp, dtype=float).tobytes())
+        except (TypeError, ValueError):
+            tkey = None
+        tooled = _CACHE.get(tkey) if tkey is not None else None
+        if tooled is None:
+            try:
+                tooled = spec.with_tool(tool_length_mm=tool_length_mm, T_flange_tcp=T_flange_tcp)
+            except (ValueError, KinematicsError) as exc:
+                raise RobotFileError(f"{path}: tool: {exc}") from None
+            if tkey is not None:
+                _keep(tkey, tooled)
+        return tooled
     return spec
 
 
-#: Parsed files by (absolute path, mtime_ns, size): a spec is immutable (frozen dataclasses,
-#: read-only arrays), so one parse serves every later load until the file changes. The planner
-#: loads its robot once per plan, and parsing is ~1 ms, a tenth of a small plan.
-_CACHE: dict[tuple[str, int, int], RobotSpec] = {}
-_CACHE_MAX = 64
+#: Parsed files by (absolute path, mtime_ns, size), and their tooled specs by (that key, the
+#: tool's length, the tool's transform's bytes): a spec is immutable (frozen dataclasses,
+#: read-only arrays), so one parse, or one tooled chain, serves every later load until the file
+#: changes. The planner loads its robot once per plan, and parsing is ~1 ms, a tenth of a small
+#: plan; the service loads one per request, with the request's tool (~0.1 ms a tooled chain).
+_CACHE: dict[tuple, RobotSpec] = {}
+_CACHE_MAX = 256
 
 
-def _load_file(path: Path) -> RobotSpec:
+def _keep(key: tuple, spec: RobotSpec) -> None:
+    if len(_CACHE) >= _CACHE_MAX:
+        _CACHE.clear()
+    _CACHE[key] = spec
+
+
+def _load_file(path: Path) -> tuple[RobotSpec, tuple]:
+    """The file's spec and its cache key."""
     st = path.stat()
     key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
     spec = _CACHE.get(key)
@@ -276,10 +301,8 @@ def _load_file(path: Path) -> RobotSpec:
         except tomllib.TOMLDecodeError as exc:
             raise RobotFileError(f"{path}: not valid TOML: {exc}") from None
         spec = _parse(doc, path)
-        if len(_CACHE) >= _CACHE_MAX:
-            _CACHE.clear()
-        _CACHE[key] = spec
-    return spec
+        _keep(key, spec)
+    return spec, key
 
 
 # ----------------------------------------------------------------------------- parsing

@@ -164,6 +164,27 @@ def test_load_reparses_a_changed_file(tmp_path):
     assert robots.load(p, tool_length_mm=50).tool_length_m == 0.05 and b.tool_length_m != 0.05
 
 
+def test_tooled_specs_are_kept_until_the_file_changes(tmp_path):
+    """A tooled spec (a length or a transform) is made once per tool and file state; an edited
+    file gives new ones; another tool another spec. names() is a fresh list each call."""
+    import os
+    src = (robots.DATA_DIR / "lai6r.toml").read_text()
+    p = tmp_path / "arm.toml"
+    p.write_text(src)
+    T = np.eye(4)
+    T[2, 3] = 0.12
+    a, t = robots.load(p, tool_length_mm=50), robots.load(p, T_flange_tcp=T)
+    assert robots.load(p, tool_length_mm=50) is a and robots.load(p, T_flange_tcp=T.copy()) is t
+    assert robots.load(p, tool_length_mm=60) is not a and robots.load(p, tool_length_mm=60).tool_length_m == 0.06
+    p.write_text(src.replace('title = "', 'title = "edited '))
+    os.utime(p, ns=(2, 2))
+    b = robots.load(p, tool_length_mm=50)
+    assert b is not a and b.title.startswith("edited ") and b.tool_length_m == 0.05
+    names = robots.names()
+    names.append("x")
+    assert "x" not in robots.names()
+
+
 def test_cached_spec_is_read_only():
     r = robots.load("lai6r")
     with pytest.raises(TypeError):

@@ -4,14 +4,10 @@ The views are plain JSON data (dicts with str keys, lists, str, int, float, bool
 so the routes answer them as a ``JSONResponse`` themselves: FastAPI would first walk the answer
 with ``jsonable_encoder``, which gives the same data back and was the largest cost of an
 ``/v1/ik`` request (~1 ms of an answer with 34 solutions against 0.2 ms for the JSON text). The
-bytes are the same (``tests/service/test_service.py``).
+bytes are the same (``tests/service/test_json_bodies.py``).
 """
 
 from __future__ import annotations
-
-import json
-import os
-import threading
 
 from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import JSONResponse
@@ -25,43 +21,16 @@ from .common import API
 router = APIRouter()
 
 
-#: The library's names while its folder's mtime stays (a file added, removed or renamed changes
-#: it), and the tooled robots by (name, the file's mtime and size, the tool): a RobotSpec is
-#: immutable, so one serves every request that asks for the same tool until the file changes.
-#: Globbing the folder and building the tooled chain were ~0.2 ms of every /v1/ik and /v1/fk.
-_names: list = [None, []]
-_tooled: dict = {}
-_lock = threading.Lock()
-_TOOLED_MAX = 256
-
-
-def _library_names() -> list[str]:
-    mtime = os.stat(robot_lib.DATA_DIR).st_mtime_ns
-    if _names[0] != mtime:
-        names = robot_lib.names()
-        with _lock:
-            _names[:] = [mtime, names]
-    return _names[1]
-
-
 def library_robot(name: str, tool_mm: float | None = None, tool: dict | None = None):
     """A library robot with its tool: 404 for a name not in the library (never a path on the
-    server), a RobotFileError for a bad tool (422, by its type)."""
-    names = _library_names()
+    server), a RobotFileError for a bad tool (422, by its type). (The library keeps its names and
+    its tooled robots until its files change: ``robots.names``, ``robots.load``.)"""
+    names = robot_lib.names()
     if name not in names:
         shown = name if len(name) <= 100 else name[:100] + "..."
         raise HTTPException(404, f"robot {shown!r} is not in the library (known: {', '.join(names)}); "
                                  f"the service takes library robot names only")
-    st = os.stat(robot_lib.DATA_DIR / f"{name}.toml")
-    key = (name, st.st_mtime_ns, st.st_size, tool_mm, None if tool is None else json.dumps(tool, sort_keys=True))
-    robot = _tooled.get(key)
-    if robot is None:
-        robot = robot_lib.load(name, **views.tool_load_args(tool_mm, tool))
-        with _lock:
-            if len(_tooled) >= _TOOLED_MAX:
-                _tooled.clear()
-            _tooled[key] = robot
-    return robot
+    return robot_lib.load(name, **views.tool_load_args(tool_mm, tool))
 
 
 @router.get(f"{API}/health")
