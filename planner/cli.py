@@ -227,7 +227,7 @@ def cmd_plan(args) -> int:
     try:
         from .outputs.plot_worker import PlotWorker, second_core_free
         t0 = time.perf_counter()
-        # first: a helper that imports matplotlib while this process plans, when a core is free for it
+        # first: a helper that imports the joint plot's drawing while this process plans, when a core is free for it
         plotter = PlotWorker() if second_core_free() else None
         try:
             return _plan_with(args, plotter, t0)
@@ -269,8 +269,6 @@ def _plan_with(args, plotter, t0: float) -> int:
     p = plan(job, profile=args.profile, mode=args.mode, dialect=args.dialect, dt=args.dt_ms / 1000.0,
              blend=args.blend, return_home_fj=args.return_home_fj, program_timing=args.timing)
     stage(1, ": " + ", ".join(f"{k} {v:.2f} s" for k, v in p.stage_seconds.items()))
-    from .outputs.plots import use_lean_matplotlib
-    use_lean_matplotlib()               # when the PNG is drawn here: this process draws and exits
     try:
         files = write_outputs(p, out, plotter=plotter)
     except OSError as exc:      # what the check could not foresee (a full disk, a name too long)

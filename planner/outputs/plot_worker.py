@@ -1,9 +1,9 @@
-"""The joint plot drawn by a helper process that imports matplotlib while the planner works.
+"""The joint plot drawn by a helper process that imports the drawing while the planner works.
 
-matplotlib's import and the drawing are most of a cold ``sixr plan`` of a small job, and none of
-it depends on the plan until the very end. :class:`PlotWorker` starts ``python -m
-planner.outputs.plot_worker`` at once (before the job is read); the child imports matplotlib and
-numpy, then waits on its standard input for one request: the path of a pickle of
+The drawing's import (numpy, Pillow, its fonts) and the drawing itself (0.1-0.15 s together) are
+a large part of a cold ``sixr plan`` of a small job, and none of it depends on the plan until the
+very end. :class:`PlotWorker` starts ``python -m planner.outputs.plot_worker`` at once (before
+the job is read); the child imports the drawing and numpy, then waits on its standard input for one request: the path of a pickle of
 ``(data, png_path)`` (:func:`planner.outputs.plots.joints_data`'s plain values, written to a
 temporary file, so that a large plan never fills the pipe while the child is still importing).
 It draws with :func:`planner.outputs.plots.draw_joints`, the same code as the in-process
@@ -115,23 +115,21 @@ class PlotWorker:
 
 def main() -> int:
     """The helper: import the drawing, read one request path from stdin, draw, answer ``ok``.
-    Without cyclic garbage collection: a process that lives for one drawing (matplotlib's import
-    alone sets off a hundred collections)."""
+    Without cyclic garbage collection: a process that lives for one drawing (its imports
+    alone set off collections for nothing)."""
     import gc
     gc.disable()
     import pickle
 
     from . import plots
-    plots.use_lean_matplotlib()         # a process of its own, that draws and exits
     plots.warm()
-    panels = plots.joints_panels()      # the figure needs no data: built while the plan is made
     line = sys.stdin.readline().strip()
     if not line:                # closed without a request
         return 0
     try:
         with open(line, "rb") as f:
             data, png_path = pickle.load(f)
-        plots.draw_joints(data, png_path, panels)
+        plots.draw_joints(data, png_path)
     except Exception as exc:    # reported to the parent, which fails the output set
         print(f"{type(exc).__name__}: {exc}", flush=True)
         return 1

@@ -1,13 +1,16 @@
-"""PNG plots, drawn by matplotlib's Agg canvas directly (imported only here, on first use).
+"""PNG plots: the joint plot of every plan (:func:`joints_png`, drawn with Pillow by
+:mod:`planner.outputs.chart`) and the joint paths per weight profile of ``sixr compare-weights
+--plot`` (:func:`plot_profiles`, matplotlib's Agg canvas).
 
-No ``pyplot``: a :class:`matplotlib.figure.Figure` on a
+The joint plot is on the cold path of every ``sixr plan`` and of the service's jobs; matplotlib's
+import and drawing (0.45 s) were most of a cold plan, so it moved to Pillow (the figures are in
+:mod:`planner.outputs.chart`). The profile plot stays on matplotlib, imported only here, on first
+use. No ``pyplot``: a :class:`matplotlib.figure.Figure` on a
 :class:`matplotlib.backends.backend_agg.FigureCanvasAgg` draws the same figure without pyplot's
 import (its backend machinery, colormaps and styles: about half of matplotlib's import) and
-without touching the process's global backend or figure registry. The per-waypoint marks are one
-collection per panel rather than one artist per waypoint, so a long job does not draw thousands
-of artists.
+without touching the process's global backend or figure registry.
 
-A process that only draws (the plot worker, a ``sixr`` command) may import matplotlib lean
+A process that only draws (a ``sixr`` command) may import matplotlib lean
 (:func:`use_lean_matplotlib`): about 40 % of matplotlib's import is each artist class writing the
 signature and docstring of its ``set()`` method and the property tables of its documentation
 (``Artist._update_set_signature_and_docstring``, ``matplotlib.artist.kwdoc``: 0.38 s of a
@@ -74,12 +77,10 @@ def _figure(**kw):
 
 
 def warm() -> None:
-    """Import the drawing and load its font, without drawing anything that is kept (the plot
-    worker's start, :mod:`planner.outputs.plot_worker`)."""
-    import io
-    fig = _figure(figsize=(1, 1))
-    fig.text(0.5, 0.5, "0")
-    fig.savefig(io.BytesIO(), dpi=10, format="png")
+    """Import the joint plot's drawing and load its fonts, without drawing anything that is kept
+    (the plot worker's start, :mod:`planner.outputs.plot_worker`)."""
+    from .chart import Chart
+    Chart(1, 1).warm()
 
 
 def _save(fig, path) -> None:
@@ -115,11 +116,12 @@ def plot_profiles(reports, path) -> None:
     _save(fig, path)
 
 
-#: the joint plot's margins and gap (figure fractions): what ``tight_layout`` gave on the paper job
-#: and on random jobs (left 0.076, right 0.986, bottom 0.065, top 0.907, hspace 0.083-0.091), a
-#: little wider on the left for longer tick labels; fixed, since ``tight_layout`` costs a third of
-#: the drawing (it lays out every text once more)
+#: the joint plot: its size (output pixels: the 11 x 9 inch figure at 110 dpi it was under
+#: matplotlib), its margins (figure fractions) and the gap between panels (a fraction of their mean
+#: height), the panels' height ratios
+JOINTS_SIZE = (1210, 990)
 JOINTS_MARGINS = {"left": 0.08, "right": 0.986, "bottom": 0.065, "top": 0.907, "hspace": 0.09}
+JOINTS_RATIOS = (3, 2, 2)
 
 
 def joints_data(plan) -> dict:
@@ -146,41 +148,56 @@ def joints_png(plan, path) -> None:
     draw_joints(joints_data(plan), path)
 
 
-def joints_panels():
-    """The joint plot's figure and its three empty panels (angles, velocities, TCP speed): the
-    part of :func:`draw_joints` that needs no data, which the plot worker builds while it waits
-    for the plan (:mod:`planner.outputs.plot_worker`; the same figure either way)."""
-    fig = _figure(figsize=(11, 9))
-    return fig, tuple(fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2]))
+def joints_boxes() -> list[tuple[float, float, float, float]]:
+    """The joint plot's three panel boxes, output pixels ``(left, top, right, bottom)``, from
+    :data:`JOINTS_SIZE`, :data:`JOINTS_MARGINS` and :data:`JOINTS_RATIOS`."""
+    (W, H), m = JOINTS_SIZE, JOINTS_MARGINS
+    left, right, top, bottom = m["left"] * W, m["right"] * W, (1 - m["top"]) * H, (1 - m["bottom"]) * H
+    n = len(JOINTS_RATIOS)
+    mean = (bottom - top) / (n + (n - 1) * m["hspace"])
+    gap, unit = m["hspace"] * mean, n * mean / sum(JOINTS_RATIOS)
+    boxes, y = [], top
+    for r in JOINTS_RATIOS:
+        boxes.append((left, y, right, y + r * unit))
+        y += r * unit + gap
+    return boxes
 
 
-def draw_joints(d: dict, path, panels=None) -> None:
+def draw_joints(d: dict, path) -> list:
     """The joint plot of :func:`joints_data`'s ``d`` as a PNG at ``path`` (:func:`joints_png`),
-    on ``panels`` (a fresh :func:`joints_panels`, used once) or on new ones."""
-    t = d["t"]
-    fig, (ax1, ax2, ax3) = panels if panels is not None else joints_panels()
-    for j, name in enumerate(d["joint_names"]):
-        ax1.plot(t, d["q_deg"][:, j], lw=1.4, label=name)
-        ax2.plot(t, d["qd_deg_s"][:, j], lw=1.2, label=name)
-    ax3.plot(t, d["tcp_mm_s"], lw=1.3, color="0.15", label="TCP speed")
-    if d["feeds"]:                  # every linear move's feed over its duration: one collection
-        f, t0, t1 = (np.array(c) for c in zip(*d["feeds"]))
-        ax3.hlines(f, t0, t1, colors="tab:red", linestyles="--", lw=1.2, label="programmed feed (MOVL)")
-    tw, labels = d["t_ends"], d["labels"]
-    for ax in (ax1, ax2, ax3):      # the moves' ends: one collection per panel, full height
-        ax.vlines(tw, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.75", lw=0.8, zorder=0)
-    if len(tw) <= 40:
-        top = ax1.get_ylim()[1]
-        for k, tk in enumerate(tw):
-            ax1.annotate(labels[k], (tk, top), fontsize=7, ha="center", va="bottom")
-    ax1.set_ylabel("joint angle (deg)")
-    ax2.set_ylabel("joint velocity (deg/s)")
-    ax3.set_ylabel("TCP speed (mm/s)")
-    ax3.set_xlabel("time (s)")
-    ax1.legend(ncol=6, fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.04))
-    ax3.legend(fontsize=8, loc="upper right")
-    for ax in (ax1, ax2, ax3):
-        ax.grid(alpha=0.3)
-    fig.suptitle(d["title"], y=0.995)
-    fig.subplots_adjust(**JOINTS_MARGINS)
-    _save(fig, path)
+    drawn with :mod:`planner.outputs.chart`. Returns the three :class:`planner.outputs.chart.Panel`
+    (angles, velocities, TCP speed): where each data value was drawn."""
+    from .chart import TAB10, Chart
+    t = np.asarray(d["t"], dtype=float)
+    q, qd, v = (np.asarray(d[k], dtype=float) for k in ("q_deg", "qd_deg_s", "tcp_mm_s"))
+    names, feeds, tw = d["joint_names"], d["feeds"], np.asarray(d["t_ends"], dtype=float)
+    if t.ndim != 1 or len(t) == 0 or q.shape != (len(t), len(names)) or qd.shape != q.shape or v.shape != t.shape:
+        raise ValueError(f"draw_joints: expected t (M,), q_deg and qd_deg_s (M, {len(names)}), tcp_mm_s (M,); "
+                         f"got {t.shape}, {q.shape}, {qd.shape}, {v.shape}")
+    span = (float(t[0]), float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
+    xlim = (span[0] - 0.05 * (span[1] - span[0]), span[1] + 0.05 * (span[1] - span[0]))
+    speed = np.concatenate([v, [f[0] for f in feeds]]) if feeds else v
+    c = Chart(*JOINTS_SIZE)
+    b1, b2, b3 = joints_boxes()
+    p1 = c.panel(b1, xlim, (q.min(), q.max()), xlabels=False, ylabel="joint angle (deg)", marks=tw)
+    p2 = c.panel(b2, xlim, (qd.min(), qd.max()), xlabels=False, ylabel="joint velocity (deg/s)", marks=tw)
+    p3 = c.panel(b3, xlim, (speed.min(), speed.max()), xlabels=True, ylabel="TCP speed (mm/s)",
+                 xlabel="time (s)", marks=tw)
+    for j in range(len(names)):
+        c.line(p1, t, q[:, j], TAB10[j % 10], 1.8)
+        c.line(p2, t, qd[:, j], TAB10[j % 10], 1.6)
+    c.line(p3, t, v, (38, 38, 38), 1.7)
+    red = TAB10[3]
+    for f, t0, t1 in feeds:         # every linear move's feed over its duration
+        c.dashed(p3, f, t0, t1, red, 1.6)
+    if len(tw) <= 40:               # the moves' labels above the top panel
+        X, _ = p1.px(tw, np.zeros(len(tw)))
+        for k, x in enumerate(X):
+            c.text(float(x), b1[1] - 2, str(d["labels"][k]), px=10, anchor="cb")
+    c.legend((b1[0] + b1[2]) / 2, b1[1] - 16, [(n, TAB10[j % 10], False) for j, n in enumerate(names)],
+             anchor="cb")
+    c.legend(b3[2] - 6, b3[1] + 6, [("TCP speed", (38, 38, 38), False)]
+             + ([("programmed feed (MOVL)", red, True)] if feeds else []), anchor="rt", columns=1)
+    c.text(JOINTS_SIZE[0] / 2, 12, d["title"], px=16, anchor="ct")
+    c.save(path)
+    return [p1, p2, p3]

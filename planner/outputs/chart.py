@@ -1,0 +1,270 @@
+"""Line charts drawn with Pillow: the joint plot of ``sixr plan`` (:func:`planner.outputs.plots.draw_joints`).
+
+Why not matplotlib here (issue 17, the cold ``sixr plan``; figures on the project's 2-core box,
+paper job, 1,999 samples): matplotlib's import is 0.23 s even lean (0.4 s plain) and drawing the
+three panels 0.21 s more, together above the whole command's budget of 0.35 s; Pillow's import
+is 0.01-0.05 s and this chart draws and encodes in about 0.1 s. matplotlib writes its PNGs through
+Pillow anyway. What this module draws is the small part of a plotting library the joint plot uses:
+panels sharing the time axis, "nice" ticks (:func:`nice_ticks`), grid, lines, full-height marks,
+dashed segments, a legend, labels and a title. The weight-profile plot of ``sixr compare-weights``
+stays on matplotlib (:func:`planner.outputs.plots.plot_profiles`): it is not on a cold path.
+
+Rendering: everything is drawn ``SCALE`` times larger and reduced by a box filter at the end
+(:meth:`PIL.Image.Image.reduce`), Pillow's lines and text being drawn without anti-aliasing
+otherwise. A line of more samples than ``4 x`` its panel's width in drawn pixels is drawn through
+each pixel column's minimum and maximum (:func:`column_envelope`): the same ink, the extremes
+kept, for a plan of any length. Text is Pillow's default font at a size
+(:func:`PIL.ImageFont.load_default`; FreeType's Aileron in Pillow's wheels, the bitmap font where
+FreeType is missing: smaller, but every label is still drawn). Layouts are fixed fractions of
+the figure (no text measured to place the panels), so the same data gives the same PNG, byte for
+byte, in any process.
+
+:meth:`Chart.panel` returns each panel's pixel box and data limits (:class:`Panel`), which the
+tests use to find the drawn curves in the image.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..atomic import atomic_path
+
+#: drawn this many times larger, then reduced (anti-aliasing)
+SCALE = 2
+#: matplotlib's default colour cycle ("tab10"), so the joints keep the colours users know
+TAB10 = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
+         (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
+#: the text sizes the charts use, output pixels (ticks and axis labels, legend, marks, title)
+FONT_SIZES = (13, 11, 10, 16)
+INK = (0, 0, 0)
+GRID = (222, 222, 222)          # black at 30 % on white: matplotlib's grid(alpha=0.3) of the old plot
+MARK = (191, 191, 191)          # the moves' ends ("0.75" grey)
+
+
+def nice_ticks(lo: float, hi: float, most: int = 9) -> np.ndarray:
+    """The round values inside ``[lo, hi]`` that matplotlib's ``MaxNLocator(nbins=most,
+    steps=[1, 2, 2.5, 5, 10])`` puts there (its ``_raw_ticks``): the step is 1, 2, 2.5 or 5 times
+    a power of ten, the smallest not below ``(hi - lo) / most``, or a smaller one when that one
+    leaves fewer than two ticks inside."""
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
+        return np.array([lo])
+    raw = (hi - lo) / most
+    scale = 10.0 ** math.floor(math.log10(raw))
+    steps = [m * scale for m in (0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 2.5, 5.0, 10.0, 20.0)]
+    first = next((k for k, st in enumerate(steps) if st >= raw), len(steps) - 1)
+    eps = 1e-10 * (hi - lo)
+    for step in steps[first::-1]:
+        ticks = np.arange(math.ceil((lo - eps) / step), math.floor((hi + eps) / step) + 1) * step
+        if len(ticks) >= 2:
+            break
+    return ticks
+
+
+def tick_labels(ticks: np.ndarray) -> list[str]:
+    """The ticks as text with as many decimals as their step needs (``0``, ``2.5``, ``0.05``),
+    ``-`` before negative values (the default font has no minus sign) and ``0`` for a rounded zero."""
+    if len(ticks) < 2:
+        return [_num(float(v), 0) for v in ticks]
+    step = float(ticks[1] - ticks[0])
+    dec = 0
+    while dec < 12 and abs(round(step * 10 ** dec) - step * 10 ** dec) > 1e-6 * 10 ** dec * abs(step):
+        dec += 1
+    return [_num(float(v), dec) for v in ticks]
+
+
+def _num(v: float, dec: int) -> str:
+    s = f"{abs(v):.{dec}f}"
+    return s if v >= 0 or float(s) == 0.0 else "-" + s
+
+
+def data_limits(lo: float, hi: float, margin: float = 0.05) -> tuple[float, float]:
+    """``[lo, hi]`` widened by ``margin`` of its span on each side (matplotlib's autoscale
+    margins); a flat range gets +-1 around its value (+-5 % of it when that is larger)."""
+    if hi - lo <= 1e-12 * max(1.0, abs(lo), abs(hi)):
+        half = max(1.0, 0.05 * abs(lo))
+        return lo - half, hi + half
+    pad = margin * (hi - lo)
+    return lo - pad, hi + pad
+
+
+def column_envelope(x: np.ndarray, y: np.ndarray, x0: float, x1: float, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """A polyline through ``(x, y)`` (``x`` ascending) thinned to each pixel column's minimum and
+    maximum: ``columns`` columns over ``[x0, x1]``, two points a column that holds samples (the
+    minimum and the maximum, in the order they occur). Drawn at the width of a column, it covers
+    the pixels the full line covers, its extremes included."""
+    col = np.clip(((x - x0) / (x1 - x0) * columns).astype(np.int64), 0, columns - 1)
+    starts = np.flatnonzero(np.r_[True, col[1:] != col[:-1]])
+    lo = np.minimum.reduceat(y, starts)
+    hi = np.maximum.reduceat(y, starts)
+    xc = x0 + (col[starts] + 0.5) * (x1 - x0) / columns
+    # which of the two comes first in each column: the first occurrence of the minimum or of the maximum
+    seg = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(y)]))
+    first_min = _first_index(y == lo[seg], seg, len(starts))
+    first_max = _first_index(y == hi[seg], seg, len(starts))
+    a = np.where(first_min <= first_max, lo, hi)
+    b = np.where(first_min <= first_max, hi, lo)
+    return np.repeat(xc, 2), np.column_stack([a, b]).ravel()
+
+
+def _first_index(hit: np.ndarray, seg: np.ndarray, n: int) -> np.ndarray:
+    out = np.full(n, np.iinfo(np.int64).max)
+    idx = np.flatnonzero(hit)
+    np.minimum.at(out, seg[idx], idx)
+    return out
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One plot area: its box in the output image's whole pixels ``(left, top, right, bottom)``
+    (the frame is drawn on those rows and columns) and the data limits at its edges (``x`` left
+    to right, ``y`` bottom to top)."""
+    box: tuple[float, float, float, float]
+    xlim: tuple[float, float]
+    ylim: tuple[float, float]
+
+    def px(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Data coordinates to output-image pixels (floats; the centre of pixel ``(i, j)`` is ``i + 0.5``)."""
+        l, t, r, b = self.box
+        xs = l + (np.asarray(x, dtype=float) - self.xlim[0]) / (self.xlim[1] - self.xlim[0]) * (r - l)
+        ys = b - (np.asarray(y, dtype=float) - self.ylim[0]) / (self.ylim[1] - self.ylim[0]) * (b - t)
+        return xs, ys
+
+
+class Chart:
+    """A figure of ``width`` x ``height`` output pixels, drawn at :data:`SCALE` and reduced when
+    saved (module docstring). Sizes given to the methods are output pixels."""
+
+    def __init__(self, width: int, height: int) -> None:
+        from PIL import Image, ImageDraw
+        self.size = (width, height)
+        self.image = Image.new("RGB", (width * SCALE, height * SCALE), (255, 255, 255))
+        self.draw = ImageDraw.Draw(self.image)
+        self._fonts: dict = {}
+
+    def font(self, px: float):
+        """Pillow's default font at ``px`` output pixels (cached)."""
+        key = round(px * SCALE)
+        if key not in self._fonts:
+            from PIL import ImageFont
+            try:
+                self._fonts[key] = ImageFont.load_default(size=key)
+            except TypeError:       # a Pillow without sizes: the bitmap font
+                self._fonts[key] = ImageFont.load_default()
+        return self._fonts[key]
+
+    def warm(self) -> None:
+        """Load the fonts the joint plot uses (Pillow's font loading is a few ms each)."""
+        for px in FONT_SIZES:
+            self.font(px)
+
+    def text(self, x: float, y: float, s: str, px: float = 13, anchor: str = "lt", fill=INK) -> None:
+        """Text at ``(x, y)`` (output pixels): ``anchor`` is two letters, horizontal ``l``/``c``/``r``
+        and vertical ``t``/``m``/``b`` (the text's ink box; any font)."""
+        f = self.font(px)
+        l, t, r, b = self.draw.textbbox((0, 0), s, font=f)
+        X, Y = x * SCALE, y * SCALE
+        X -= {"l": l, "c": (l + r) / 2, "r": r}[anchor[0]]
+        Y -= {"t": t, "m": (t + b) / 2, "b": b}[anchor[1]]
+        self.draw.text((X, Y), s, font=f, fill=fill)
+
+    def vtext(self, x: float, y: float, s: str, px: float = 13) -> None:
+        """Text turned a quarter left (reading upwards), centred at ``(x, y)``."""
+        from PIL import Image, ImageDraw
+        f = self.font(px)
+        l, t, r, b = self.draw.textbbox((0, 0), s, font=f)
+        mask = Image.new("L", (int(r - l) + 2, int(b - t) + 2), 0)
+        ImageDraw.Draw(mask).text((1 - l, 1 - t), s, font=f, fill=255)
+        mask = mask.rotate(90, expand=True)
+        X, Y = round(x * SCALE - mask.width / 2), round(y * SCALE - mask.height / 2)
+        self.image.paste(INK, (X, Y, X + mask.width, Y + mask.height), mask)
+
+    def panel(self, box, x: tuple[float, float], y: tuple[float, float], *, xlabels: bool, ylabel: str,
+              xlabel: str | None = None, marks=()) -> Panel:
+        """A panel at ``box`` (output pixels) over data ranges ``x`` (drawn as given) and ``y``
+        (:func:`data_limits` margins added): grid at the ticks, ``marks`` (x values: full-height
+        grey lines), the frame, ticks outside, their labels (the x ones when ``xlabels``), the
+        labels of the axes. Returns the :class:`Panel` to draw into."""
+        l, t, r, b = (float(round(v)) for v in box)           # whole pixels: a crisp frame
+        p = Panel((l, t, r, b), (float(x[0]), float(x[1])), data_limits(float(y[0]), float(y[1])))
+        # as many intervals as labels fit (matplotlib's tick space: 3 font sizes a tick along x, 2 along y)
+        xt = nice_ticks(*p.xlim, most=min(9, max(1, int((r - l) / 45))))
+        yt = nice_ticks(*p.ylim, most=min(9, max(1, int((b - t) / 30))))
+        xs, _ = p.px(xt, np.zeros_like(xt))
+        _, ys = p.px(np.zeros_like(yt), yt)
+        S, d = SCALE, self.draw
+        for X in xs:
+            d.line([(X * S, t * S), (X * S, b * S)], fill=GRID, width=S)
+        for Y in ys:
+            d.line([(l * S, Y * S), (r * S, Y * S)], fill=GRID, width=S)
+        if len(marks):
+            mx, _ = p.px(np.asarray(marks, dtype=float), np.zeros(len(marks)))
+            for X in mx:
+                d.line([(X * S, t * S), (X * S, b * S)], fill=MARK, width=round(1.2 * S))
+        d.rectangle([l * S, t * S, r * S + S - 1, b * S + S - 1], outline=INK, width=S)    # output rows t and b
+        for X, s in zip(xs, tick_labels(xt)):
+            d.line([(X * S, b * S), (X * S, (b + 5) * S)], fill=INK, width=S)
+            if xlabels:
+                self.text(X, b + 8, s, anchor="ct")
+        for Y, s in zip(ys, tick_labels(yt)):
+            d.line([((l - 5) * S, Y * S), (l * S, Y * S)], fill=INK, width=S)
+            self.text(l - 8, Y, s, anchor="rm")
+        self.vtext(l - 70, (t + b) / 2, ylabel)
+        if xlabel:
+            self.text((l + r) / 2, b + 30, xlabel, anchor="ct")
+        return p
+
+    def line(self, p: Panel, x: np.ndarray, y: np.ndarray, color, width: float) -> None:
+        """A polyline of data ``(x, y)`` in panel ``p``, ``width`` output pixels wide (thinned to
+        :func:`column_envelope` when it has more than 4 samples a drawn pixel column)."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        columns = int(round((p.box[2] - p.box[0]) * SCALE))
+        if len(x) > 4 * columns:
+            x, y = column_envelope(x, y, p.xlim[0], p.xlim[1], columns)
+        X, Y = p.px(x, y)
+        pts = (np.column_stack([X, Y]) * SCALE).ravel().tolist()
+        if len(pts) == 2:
+            pts = pts * 2
+        self.draw.line(pts, fill=color, width=max(1, round(width * SCALE)), joint="curve")
+
+    def dashed(self, p: Panel, y: float, x0: float, x1: float, color, width: float, dash: float = 7.0) -> None:
+        """A horizontal dashed segment at data ``y`` from ``x0`` to ``x1`` (dashes and gaps ``dash``
+        output pixels)."""
+        (X0, X1), (Y, _) = p.px([x0, x1], [y, y])
+        S, k = SCALE, X0
+        while k < X1:
+            self.draw.line([(k * S, Y * S), (min(k + dash, X1) * S, Y * S)], fill=color, width=max(1, round(width * S)))
+            k += 2 * dash
+
+    def legend(self, x: float, y: float, entries, *, anchor: str = "ct", columns: int | None = None,
+               px: float = 11) -> None:
+        """A framed legend of ``entries`` (``(label, color, dashed)``) in ``columns`` columns (all
+        in one row by default); ``anchor`` as :meth:`text`, for the legend's box."""
+        f = self.font(px)
+        n = len(entries)
+        cols = columns or n
+        rows = math.ceil(n / cols)
+        widths = [(self.draw.textbbox((0, 0), e[0], font=f)[2]) / SCALE for e in entries]
+        cell = max(widths) + 36
+        row_h = px + 8
+        W, H = cols * cell + 8, rows * row_h + 8
+        L = x - {"l": 0, "c": W / 2, "r": W}[anchor[0]]
+        T = y - {"t": 0, "m": H / 2, "b": H}[anchor[1]]
+        S, d = SCALE, self.draw
+        d.rectangle([L * S, T * S, (L + W) * S, (T + H) * S], fill=(255, 255, 255), outline=(204, 204, 204), width=S)
+        for k, (label, color, dashed) in enumerate(entries):
+            cx, cy = L + 6 + (k % cols) * cell, T + 4 + (k // cols) * row_h + row_h / 2
+            if dashed:
+                for a in (0.0, 10.0):
+                    d.line([((cx + a) * S, cy * S), ((cx + a + 6) * S, cy * S)], fill=color, width=2 * S)
+            else:
+                d.line([(cx * S, cy * S), ((cx + 22) * S, cy * S)], fill=color, width=2 * S)
+            self.text(cx + 28, cy, label, px=px, anchor="lm")
+
+    def save(self, path) -> None:
+        """The figure reduced to its size, as PNG, through a temporary file renamed into place."""
+        img = self.image.reduce(SCALE) if SCALE > 1 else self.image
+        with atomic_path(path) as tmp:
+            img.save(tmp, format="PNG", compress_level=1)     # 27 ms against 49 at 6, 82 kB against 64

@@ -1,0 +1,147 @@
+"""The joint plot's Pillow charts (planner.outputs.chart): ticks as matplotlib's MaxNLocator
+places them, the column envelope against a per-column loop, and the PNG read back: each curve's
+pixels where its data map, the panels' frames where they are said to be, a long plan's thinned
+line with the ink of the full one."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from planner.outputs import chart, plots
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_ticks_are_matplotlibs(seed):
+    from matplotlib.ticker import MaxNLocator
+    rng = np.random.default_rng(seed)
+    for _ in range(250):
+        lo = float(rng.uniform(-1, 1) * 10.0 ** rng.integers(-3, 5))
+        hi = lo + float(10.0 ** rng.uniform(-3, 5))
+        most = int(rng.integers(1, 10))
+        ref = MaxNLocator(nbins=most, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
+        span = hi - lo
+        ref = ref[(ref >= lo - 1e-10 * span) & (ref <= hi + 1e-10 * span)]    # what an axis draws of them
+        got = chart.nice_ticks(lo, hi, most)
+        tol = 1e-9 * span + 1e-12 * max(abs(lo), abs(hi))
+        assert len(got) == len(ref) and np.allclose(got, ref, rtol=0, atol=tol), (lo, hi, most, got, ref)
+
+
+def test_tick_labels():
+    assert chart.tick_labels(np.array([-150.0, -100.0, -50.0, 0.0, 50.0])) == ["-150", "-100", "-50", "0", "50"]
+    assert chart.tick_labels(np.array([0.0, 2.5, 5.0])) == ["0.0", "2.5", "5.0"]
+    assert chart.tick_labels(np.array([-0.05, 0.0, 0.05])) == ["-0.05", "0.00", "0.05"]
+    assert chart.tick_labels(np.arange(3) * 0.1 - 0.1) == ["-0.1", "0.0", "0.1"]      # -1.4e-17 is 0
+    assert chart.tick_labels(np.array([7.0])) == ["7"]
+
+
+def test_data_limits():
+    assert chart.data_limits(0.0, 10.0) == (-0.5, 10.5)
+    assert chart.data_limits(3.0, 3.0) == (2.0, 4.0)
+    assert chart.data_limits(100.0, 100.0) == (95.0, 105.0)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_column_envelope_keeps_each_columns_extremes_in_order(seed):
+    rng = np.random.default_rng(seed)
+    n, columns = 5000, 97
+    x = np.sort(rng.uniform(0.0, 3.0, n))
+    y = np.cumsum(rng.normal(size=n))
+    y[rng.integers(0, n, 20)] += 50.0            # spikes: the extremes must survive
+    xe, ye = chart.column_envelope(x, y, 0.0, 3.0, columns)
+    want_x, want_y = [], []
+    for c in range(columns):                      # the plain loop: each column's samples in order
+        k = np.flatnonzero(np.clip((x / 3.0 * columns).astype(int), 0, columns - 1) == c)
+        if len(k) == 0:
+            continue
+        i_min, i_max = k[np.argmin(y[k])], k[np.argmax(y[k])]
+        want_x += [(c + 0.5) * 3.0 / columns] * 2
+        want_y += [y[i_min], y[i_max]] if i_min <= i_max else [y[i_max], y[i_min]]
+    assert np.allclose(xe, want_x, rtol=0, atol=1e-12)
+    assert np.array_equal(ye, np.array(want_y))
+
+
+def _synthetic(n: int = 3000, freq: float = 1.0) -> dict:
+    t = np.linspace(0.0, 4.0, n)
+    q = 80.0 * np.sin(freq * 2.0 * np.pi * t / 4.0) + 10.0
+    qd = np.gradient(q, t)
+    return {"t": t, "q_deg": q[:, None], "qd_deg_s": qd[:, None], "tcp_mm_s": np.abs(qd) * 3.0,
+            "joint_names": ["J1"], "feeds": [(150.0, 1.0, 2.0)], "t_ends": np.array([1.0, 2.0, 4.0]),
+            "labels": ["0", "1", "home"], "title": "synthetic"}
+
+
+def _near(img: np.ndarray, color, tol: float = 70.0) -> np.ndarray:
+    return np.linalg.norm(img.astype(float) - np.array(color, dtype=float), axis=2) < tol
+
+
+def test_each_curve_is_drawn_where_its_data_map(tmp_path):
+    d = _synthetic()
+    panels = plots.draw_joints(d, tmp_path / "j.png")
+    img = np.asarray(Image.open(tmp_path / "j.png").convert("RGB"))
+    assert img.shape == (plots.JOINTS_SIZE[1], plots.JOINTS_SIZE[0], 3)
+    for p, y, color in ((panels[0], d["q_deg"][:, 0], chart.TAB10[0]), (panels[1], d["qd_deg_s"][:, 0], chart.TAB10[0]),
+                        (panels[2], d["tcp_mm_s"], (38, 38, 38))):
+        l, t, r, b = p.box
+        assert p.ylim[0] < y.min() and y.max() < p.ylim[1]
+        hit = _near(img, color)
+        checked = 0
+        for col in range(int(l) + 60, int(r) - (260 if p is panels[2] else 60), 37):   # away from the ends, the legend
+            tc = p.xlim[0] + (col + 0.5 - l) / (r - l) * (p.xlim[1] - p.xlim[0])
+            slope = abs(np.interp(tc + 1e-3, d["t"], y) - np.interp(tc - 1e-3, d["t"], y)) / 2e-3
+            if slope * (p.xlim[1] - p.xlim[0]) / (r - l) > 2.0 * (p.ylim[1] - p.ylim[0]) / (b - t):
+                continue                                          # steeper than 2 px a column: a long stroke
+            rows = np.flatnonzero(hit[int(t) + 2:int(b) - 1, col]) + int(t) + 2
+            _, want = p.px(tc, np.interp(tc, d["t"], y))
+            assert len(rows), (p.box, col)
+            assert abs(rows.mean() + 0.5 - float(want)) < 1.5, (p.box, col, rows, want)
+            checked += 1
+        assert checked >= 10
+    # the feed: red dashes at 150 mm/s between 1 s and 2 s, none outside
+    p = panels[2]
+    red = _near(img, chart.TAB10[3], 60.0)
+    (x0, x1), (yf, _) = p.px([1.0, 2.0], [150.0, 150.0])
+    row = red[int(round(float(yf) - 0.5)) - 1:int(round(float(yf) - 0.5)) + 2].any(axis=0)
+    inside = row[int(x0) + 2:int(x1) - 2]
+    assert 0.3 < inside.mean() < 0.7                              # dashes: about half inked
+    assert not row[int(p.box[0]) + 2:int(x0) - 3].any()
+
+
+def test_the_frames_are_where_the_panels_say(tmp_path):
+    panels = plots.draw_joints(_synthetic(), tmp_path / "j.png")
+    img = np.asarray(Image.open(tmp_path / "j.png").convert("L")).astype(int)
+    for p in panels:
+        l, t, r, b = (int(v) for v in p.box)
+        assert (l, t, r, b) == p.box
+        for row in (t, b):          # a dark line along the top and the bottom edges
+            assert (img[row, l + 5:r - 5] < 60).mean() > 0.97, (p.box, row)
+            assert (img[row + (3 if row == t else -3), l + 5:r - 5] > 60).mean() > 0.5     # inside: not a thick line
+        for col in (l, r):
+            assert (img[t + 5:b - 5, col] < 60).mean() > 0.97, (p.box, col)
+    assert [p.box[1] < q.box[1] for p, q in zip(panels, panels[1:])] == [True, True]
+
+
+def test_a_long_plan_is_drawn_with_the_ink_of_its_full_line(tmp_path, monkeypatch):
+    d = _synthetic(n=120_000, freq=40.0)            # more samples than 4 a drawn pixel column
+    top = plots.draw_joints(d, tmp_path / "thin.png")[0]
+    real = chart.column_envelope
+    monkeypatch.setattr(chart, "column_envelope", lambda x, y, *a: (x, y))    # every sample drawn
+    plots.draw_joints(d, tmp_path / "full.png")
+    monkeypatch.setattr(chart, "column_envelope", real)
+    a = _near(np.asarray(Image.open(tmp_path / "thin.png").convert("RGB")), chart.TAB10[0])
+    b = _near(np.asarray(Image.open(tmp_path / "full.png").convert("RGB")), chart.TAB10[0])
+    l, t, r, bot = (int(v) for v in top.box)
+    a, b = a[t + 2:bot - 1, l + 2:r - 1], b[t + 2:bot - 1, l + 2:r - 1]      # the top panel's inside
+    cols = b.any(axis=0) & a.any(axis=0)
+    assert cols.mean() > 0.85 and (a.any(axis=0) == b.any(axis=0)).mean() > 0.99
+    rows = np.arange(a.shape[0])[:, None]
+
+    def extent(m):                                  # each column's topmost and lowest inked row
+        return np.where(m, rows, 10**6).min(axis=0)[cols], np.where(m, rows, -1).max(axis=0)[cols]
+    (ta, ba), (tb, bb) = extent(a), extent(b)
+    assert np.mean(np.abs(ta - tb) <= 2) > 0.98 and np.mean(np.abs(ba - bb) <= 2) > 0.98
+
+
+def test_bad_data_is_refused_before_a_file_is_written(tmp_path):
+    d = dict(_synthetic(), q_deg=np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="draw_joints: expected t"):
+        plots.draw_joints(d, tmp_path / "j.png")
+    assert list(tmp_path.iterdir()) == []
