@@ -147,17 +147,54 @@ def profile_array(traj):
 
 def batch_rows(X: np.ndarray, durations) -> list[PhaseSegment]:
     """The PhaseSegments of the rows of the batch ``X`` (R, n, 38) in :func:`profile_values`'
-    layout (``durations[r]`` each), as views, each marked as its row (``_batch``, ``_row``: the
-    class docstring). Built without the frozen dataclass's ``__init__``, whose six
+    layout (``durations[r]`` each), each marked as its row (``_batch``, ``_row``: the class
+    docstring) and holding nothing else: its arrays are views of the row made when they are read
+    (:class:`_BatchRow`). Built without the frozen dataclass's ``__init__``, whose six
     ``object.__setattr__`` calls and the two marks cost 3.4 us a move against about 1 us (a ptp
     plan makes one per move): the same attributes (tested)."""
-    T, J, Pp, V, A = X[:, :, :7], X[:, :, 7:14], X[:, :, 14:22], X[:, :, 22:30], X[:, :, 30:38]
     out = []
     for r, d in enumerate(durations):
-        seg = _NEW(PhaseSegment)
-        seg.__dict__.update(duration=d, t=T[r], p=Pp[r], v=V[r], a=A[r], j=J[r], _batch=X, _row=r)
+        seg = _NEW(_BatchRow)
+        seg.__dict__.update(duration=d, _batch=X, _row=r)
         out.append(seg)
     return out
+
+
+class _RowView:
+    """A field of a :class:`_BatchRow`: the columns ``cols`` of its batch row, as a new view each
+    time it is read; a value the dataclass's ``__init__`` sets (:func:`dataclasses.replace`) is
+    kept and read instead."""
+
+    __slots__ = ("name", "cols")
+
+    def __init__(self, name: str, cols: slice):
+        self.name, self.cols = name, cols
+
+    def __get__(self, seg, cls=None):
+        if seg is None:
+            return self
+        d = seg.__dict__
+        own = d.get(self.name)
+        return own if own is not None else d["_batch"][d["_row"], :, self.cols]
+
+    def __set__(self, seg, value) -> None:
+        seg.__dict__[self.name] = value
+
+
+class _BatchRow(PhaseSegment):
+    """A :class:`PhaseSegment` read from row ``_row`` of a batch ``_batch`` (:func:`batch_rows`).
+    Its five arrays are views made when read, not kept: five views and their shape and stride
+    blocks were 0.9 kB a move, 9.1 MB of a 10,000-waypoint plan's 92 MB (tracemalloc). The same
+    fields, values, repr and frozen fields as the dataclass's (tested)."""
+
+    t = _RowView("t", slice(0, 7))
+    j = _RowView("j", slice(7, 14))
+    p = _RowView("p", slice(14, 22))
+    v = _RowView("v", slice(22, 30))
+    a = _RowView("a", slice(30, 38))
+
+    def __repr__(self) -> str:
+        return PhaseSegment.__repr__(self).replace(type(self).__qualname__, PhaseSegment.__qualname__, 1)
 
 
 _NEW = object.__new__
