@@ -180,8 +180,7 @@ def cmd_compare(args) -> int:
         except OSError as exc:
             raise OutputError("--csv", args.csv, exc.strerror or str(exc)) from None
     if args.plot:
-        from .outputs.plots import plot_profiles, use_lean_matplotlib
-        use_lean_matplotlib()           # this process draws and exits (planner.outputs.plots)
+        from .outputs.plots import plot_profiles
         try:
             plot_profiles(reports, args.plot)
         except OSError as exc:

@@ -1,13 +1,15 @@
-"""Line charts drawn with Pillow: the joint plot of ``sixr plan`` (:func:`planner.outputs.plots.draw_joints`).
+"""Line charts drawn with Pillow: the plots of :mod:`planner.outputs.plots` (the joint plot of
+every ``sixr plan``, the weight-profile plot of ``sixr compare-weights --plot``).
 
-Why not matplotlib here (issue 17, the cold ``sixr plan``; figures on the project's 2-core box,
-paper job, 1,999 samples): matplotlib's import is 0.23 s even lean (0.4 s plain) and drawing the
-three panels 0.21 s more, together above the whole command's budget of 0.35 s; Pillow's import
-is 0.01-0.05 s and this chart draws and encodes in about 0.1 s. matplotlib writes its PNGs through
-Pillow anyway. What this module draws is the small part of a plotting library the joint plot uses:
-panels sharing the time axis, "nice" ticks (:func:`nice_ticks`), grid, lines, full-height marks,
-dashed segments, a legend, labels and a title. The weight-profile plot of ``sixr compare-weights``
-stays on matplotlib (:func:`planner.outputs.plots.plot_profiles`): it is not on a cold path.
+Why not matplotlib (issue 17, the cold ``sixr plan``; figures on the project's 2-core box, paper
+job, 1,999 samples): matplotlib's import is 0.23 s even lean (0.4 s plain) and drawing the joint
+plot's three panels 0.21 s more, together above the whole command's budget of 0.35 s; Pillow's
+import is 0.01-0.05 s and this chart draws and encodes the joint plot in about 0.1 s (the profile
+plot: 0.13 s against matplotlib's 1.0 s). matplotlib writes its PNGs through Pillow anyway. What
+this module draws is the small part of a plotting library the two plots use: panels, "nice"
+ticks (:func:`nice_ticks`, matplotlib's rule) or given ones with turned labels, grid, lines in
+matplotlib's line styles (:data:`DASHES`) with round markers, full-height marks, a legend,
+labels, titles.
 
 Rendering: everything is drawn ``SCALE`` times larger and reduced by a box filter at the end
 (:meth:`PIL.Image.Image.reduce`), Pillow's lines and text being drawn without anti-aliasing
@@ -15,9 +17,8 @@ otherwise. A line of more samples than ``4 x`` its panel's width in drawn pixels
 each pixel column's minimum and maximum (:func:`column_envelope`): the same ink, the extremes
 kept, for a plan of any length. Text is Pillow's default font at a size
 (:func:`PIL.ImageFont.load_default`; FreeType's Aileron in Pillow's wheels, the bitmap font where
-FreeType is missing: smaller, but every label is still drawn). Layouts are fixed fractions of
-the figure (no text measured to place the panels), so the same data gives the same PNG, byte for
-byte, in any process.
+FreeType is missing: smaller, but every label is still drawn). Layouts are fixed (no text is
+measured to place the panels), so the same data gives the same PNG, byte for byte, in any process.
 
 :meth:`Chart.panel` returns each panel's pixel box and data limits (:class:`Panel`), which the
 tests use to find the drawn curves in the image.
@@ -37,8 +38,9 @@ SCALE = 2
 #: matplotlib's default colour cycle ("tab10"), so the joints keep the colours users know
 TAB10 = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
          (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
-#: the text sizes the charts use, output pixels (ticks and axis labels, legend, marks, title)
-FONT_SIZES = (13, 11, 10, 16)
+#: the text sizes the charts use, output pixels (ticks and axis labels, legend, marks and turned
+#: labels, panel titles, figure titles)
+FONT_SIZES = (13, 11, 10, 14, 16)
 INK = (0, 0, 0)
 GRID = (222, 222, 222)          # black at 30 % on white: matplotlib's grid(alpha=0.3) of the old plot
 MARK = (191, 191, 191)          # the moves' ends ("0.75" grey)
@@ -133,6 +135,12 @@ class Panel:
         return xs, ys
 
 
+#: matplotlib's dash patterns ("lines.dashed_pattern" and the others), in line widths
+DASHES = {"-": None, "--": (3.7, 1.6), ":": (1.0, 1.65), "-.": (6.4, 1.6, 1.0, 1.6)}
+#: more points than this on a line: no markers (a mark per point would be a blot)
+MAX_MARKERS = 400
+
+
 class Chart:
     """A figure of ``width`` x ``height`` output pixels, drawn at :data:`SCALE` and reduced when
     saved (module docstring). Sizes given to the methods are output pixels."""
@@ -156,41 +164,49 @@ class Chart:
         return self._fonts[key]
 
     def warm(self) -> None:
-        """Load the fonts the joint plot uses (Pillow's font loading is a few ms each)."""
+        """Load the fonts the charts use (Pillow's font loading is a few ms each)."""
         for px in FONT_SIZES:
             self.font(px)
 
-    def text(self, x: float, y: float, s: str, px: float = 13, anchor: str = "lt", fill=INK) -> None:
-        """Text at ``(x, y)`` (output pixels): ``anchor`` is two letters, horizontal ``l``/``c``/``r``
-        and vertical ``t``/``m``/``b`` (the text's ink box; any font)."""
-        f = self.font(px)
-        l, t, r, b = self.draw.textbbox((0, 0), s, font=f)
-        X, Y = x * SCALE, y * SCALE
-        X -= {"l": l, "c": (l + r) / 2, "r": r}[anchor[0]]
-        Y -= {"t": t, "m": (t + b) / 2, "b": b}[anchor[1]]
-        self.draw.text((X, Y), s, font=f, fill=fill)
+    def text_width(self, s: str, px: float = 13) -> float:
+        """The ink width of ``s`` at ``px``, output pixels."""
+        l, _, r, _ = self.draw.textbbox((0, 0), s, font=self.font(px))
+        return (r - l) / SCALE
 
-    def vtext(self, x: float, y: float, s: str, px: float = 13) -> None:
-        """Text turned a quarter left (reading upwards), centred at ``(x, y)``."""
-        from PIL import Image, ImageDraw
+    def text(self, x: float, y: float, s: str, px: float = 13, anchor: str = "lt", fill=INK, angle: float = 0.0) -> None:
+        """Text at ``(x, y)`` (output pixels): ``anchor`` is two letters, horizontal ``l``/``c``/``r``
+        and vertical ``t``/``m``/``b``, for the ink box of the text (of the turned text's box when
+        ``angle``, degrees anticlockwise, is not 0: matplotlib's default rotation mode)."""
         f = self.font(px)
         l, t, r, b = self.draw.textbbox((0, 0), s, font=f)
+        if angle == 0.0:
+            X, Y = x * SCALE, y * SCALE
+            X -= {"l": l, "c": (l + r) / 2, "r": r}[anchor[0]]
+            Y -= {"t": t, "m": (t + b) / 2, "b": b}[anchor[1]]
+            self.draw.text((X, Y), s, font=f, fill=fill)
+            return
+        from PIL import Image, ImageDraw
         mask = Image.new("L", (int(r - l) + 2, int(b - t) + 2), 0)
         ImageDraw.Draw(mask).text((1 - l, 1 - t), s, font=f, fill=255)
-        mask = mask.rotate(90, expand=True)
-        X, Y = round(x * SCALE - mask.width / 2), round(y * SCALE - mask.height / 2)
-        self.image.paste(INK, (X, Y, X + mask.width, Y + mask.height), mask)
+        mask = mask.rotate(angle, resample=Image.Resampling.BICUBIC, expand=True)
+        X = x * SCALE - {"l": 0, "c": mask.width / 2, "r": mask.width}[anchor[0]]
+        Y = y * SCALE - {"t": 0, "m": mask.height / 2, "b": mask.height}[anchor[1]]
+        X, Y = round(X), round(Y)
+        self.image.paste(fill, (X, Y, X + mask.width, Y + mask.height), mask)
 
     def panel(self, box, x: tuple[float, float], y: tuple[float, float], *, xlabels: bool, ylabel: str,
-              xlabel: str | None = None, marks=()) -> Panel:
+              xlabel: str | None = None, marks=(), title: str | None = None, xticks=None, xticklabels=None,
+              label_angle: float = 0.0) -> Panel:
         """A panel at ``box`` (output pixels) over data ranges ``x`` (drawn as given) and ``y``
         (:func:`data_limits` margins added): grid at the ticks, ``marks`` (x values: full-height
-        grey lines), the frame, ticks outside, their labels (the x ones when ``xlabels``), the
-        labels of the axes. Returns the :class:`Panel` to draw into."""
+        grey lines), the frame, ticks outside, their labels (the x ones when ``xlabels``; at
+        ``xticks`` with ``xticklabels``, turned ``label_angle`` degrees, when given, else at
+        :func:`nice_ticks`), the labels of the axes and the ``title`` above. Returns the
+        :class:`Panel` to draw into."""
         l, t, r, b = (float(round(v)) for v in box)           # whole pixels: a crisp frame
         p = Panel((l, t, r, b), (float(x[0]), float(x[1])), data_limits(float(y[0]), float(y[1])))
         # as many intervals as labels fit (matplotlib's tick space: 3 font sizes a tick along x, 2 along y)
-        xt = nice_ticks(*p.xlim, most=min(9, max(1, int((r - l) / 45))))
+        xt = nice_ticks(*p.xlim, most=min(9, max(1, int((r - l) / 45)))) if xticks is None else np.asarray(xticks, float)
         yt = nice_ticks(*p.ylim, most=min(9, max(1, int((b - t) / 30))))
         xs, _ = p.px(xt, np.zeros_like(xt))
         _, ys = p.px(np.zeros_like(yt), yt)
@@ -204,67 +220,99 @@ class Chart:
             for X in mx:
                 d.line([(X * S, t * S), (X * S, b * S)], fill=MARK, width=round(1.2 * S))
         d.rectangle([l * S, t * S, r * S + S - 1, b * S + S - 1], outline=INK, width=S)    # output rows t and b
-        for X, s in zip(xs, tick_labels(xt)):
+        xl = tick_labels(xt) if xticklabels is None else [str(v) for v in xticklabels]
+        for X, s in zip(xs, xl):
             d.line([(X * S, b * S), (X * S, (b + 5) * S)], fill=INK, width=S)
-            if xlabels:
+            if xlabels and label_angle:
+                self.text(X + 4, b + 8, s, px=10, anchor="rt", angle=label_angle)
+            elif xlabels:
                 self.text(X, b + 8, s, anchor="ct")
-        for Y, s in zip(ys, tick_labels(yt)):
+        yl = tick_labels(yt)
+        for Y, s in zip(ys, yl):
             d.line([((l - 5) * S, Y * S), (l * S, Y * S)], fill=INK, width=S)
             self.text(l - 8, Y, s, anchor="rm")
-        self.vtext(l - 70, (t + b) / 2, ylabel)
+        widest = max((self.text_width(s) for s in yl), default=0.0)
+        self.text(l - 8 - widest - 10, (t + b) / 2, ylabel, anchor="rm", angle=90.0)
         if xlabel:
             self.text((l + r) / 2, b + 30, xlabel, anchor="ct")
+        if title:
+            self.text((l + r) / 2, t - 6, title, px=14, anchor="cb")
         return p
 
-    def line(self, p: Panel, x: np.ndarray, y: np.ndarray, color, width: float) -> None:
-        """A polyline of data ``(x, y)`` in panel ``p``, ``width`` output pixels wide (thinned to
-        :func:`column_envelope` when it has more than 4 samples a drawn pixel column)."""
+    def line(self, p: Panel, x: np.ndarray, y: np.ndarray, color, width: float, style: str = "-",
+             marker: float = 0.0) -> None:
+        """A polyline of data ``(x, y)`` in panel ``p``, ``width`` output pixels wide, ``style`` one
+        of :data:`DASHES` (its pattern scaled by the width, as matplotlib's), with filled circles
+        of diameter ``marker`` at the points (none when 0, or beyond :data:`MAX_MARKERS` points).
+        A line of more than 4 samples a drawn pixel column is thinned to :func:`column_envelope`
+        and drawn solid, without markers."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         columns = int(round((p.box[2] - p.box[0]) * SCALE))
         if len(x) > 4 * columns:
             x, y = column_envelope(x, y, p.xlim[0], p.xlim[1], columns)
-        X, Y = p.px(x, y)
-        pts = (np.column_stack([X, Y]) * SCALE).ravel().tolist()
-        if len(pts) == 2:
-            pts = pts * 2
-        self.draw.line(pts, fill=color, width=max(1, round(width * SCALE)), joint="curve")
+            style, marker = "-", 0.0
+        self._stroke(*p.px(x, y), color, width, style, marker)
 
-    def dashed(self, p: Panel, y: float, x0: float, x1: float, color, width: float, dash: float = 7.0) -> None:
-        """A horizontal dashed segment at data ``y`` from ``x0`` to ``x1`` (dashes and gaps ``dash``
-        output pixels)."""
-        (X0, X1), (Y, _) = p.px([x0, x1], [y, y])
-        S, k = SCALE, X0
-        while k < X1:
-            self.draw.line([(k * S, Y * S), (min(k + dash, X1) * S, Y * S)], fill=color, width=max(1, round(width * S)))
-            k += 2 * dash
+    def _stroke(self, X: np.ndarray, Y: np.ndarray, color, width: float, style: str, marker: float) -> None:
+        """:meth:`line` in output pixels."""
+        pts = np.column_stack([X, Y]) * SCALE
+        dash = DASHES[style]
+        w = max(1, round(width * SCALE))
+        for piece in ([pts] if dash is None else _dashed(pts, [v * width * SCALE for v in dash])):
+            flat = piece.ravel().tolist()
+            self.draw.line(flat if len(flat) > 2 else flat * 2, fill=color, width=w, joint="curve")
+        if marker and len(pts) <= MAX_MARKERS:
+            rad = marker * SCALE / 2
+            for u, v in pts.tolist():
+                self.draw.ellipse([u - rad, v - rad, u + rad, v + rad], fill=color)
 
     def legend(self, x: float, y: float, entries, *, anchor: str = "ct", columns: int | None = None,
                px: float = 11) -> None:
-        """A framed legend of ``entries`` (``(label, color, dashed)``) in ``columns`` columns (all
-        in one row by default); ``anchor`` as :meth:`text`, for the legend's box."""
-        f = self.font(px)
+        """A framed legend of ``entries`` (``(label, color, width, style, marker)``, as
+        :meth:`line` takes them) in ``columns`` columns (all in one row by default); ``anchor``
+        as :meth:`text`, for the legend's box."""
         n = len(entries)
         cols = columns or n
         rows = math.ceil(n / cols)
-        widths = [(self.draw.textbbox((0, 0), e[0], font=f)[2]) / SCALE for e in entries]
-        cell = max(widths) + 36
+        cell = max(self.text_width(e[0], px) for e in entries) + 40
         row_h = px + 8
         W, H = cols * cell + 8, rows * row_h + 8
         L = x - {"l": 0, "c": W / 2, "r": W}[anchor[0]]
         T = y - {"t": 0, "m": H / 2, "b": H}[anchor[1]]
-        S, d = SCALE, self.draw
-        d.rectangle([L * S, T * S, (L + W) * S, (T + H) * S], fill=(255, 255, 255), outline=(204, 204, 204), width=S)
-        for k, (label, color, dashed) in enumerate(entries):
+        S = SCALE
+        self.draw.rectangle([L * S, T * S, (L + W) * S, (T + H) * S], fill=(255, 255, 255), outline=(204, 204, 204),
+                            width=S)
+        for k, (label, color, width, style, marker) in enumerate(entries):
             cx, cy = L + 6 + (k % cols) * cell, T + 4 + (k // cols) * row_h + row_h / 2
-            if dashed:
-                for a in (0.0, 10.0):
-                    d.line([((cx + a) * S, cy * S), ((cx + a + 6) * S, cy * S)], fill=color, width=2 * S)
-            else:
-                d.line([(cx * S, cy * S), ((cx + 22) * S, cy * S)], fill=color, width=2 * S)
-            self.text(cx + 28, cy, label, px=px, anchor="lm")
+            self._stroke(np.array([cx, cx + 26.0]), np.array([cy, cy]), color, width, style, marker)
+            self.text(cx + 32, cy, label, px=px, anchor="lm")
 
     def save(self, path) -> None:
         """The figure reduced to its size, as PNG, through a temporary file renamed into place."""
         img = self.image.reduce(SCALE) if SCALE > 1 else self.image
         with atomic_path(path) as tmp:
             img.save(tmp, format="PNG", compress_level=1)     # 27 ms against 49 at 6, 82 kB against 64
+
+
+def _dashed(pts: np.ndarray, pattern: list[float]) -> list[np.ndarray]:
+    """The pieces of the polyline ``pts`` (m, 2) that a dash ``pattern`` (on, off, on, off, ...
+    lengths along the line, in its units) inks, starting with a dash at its first point."""
+    seg = np.diff(pts, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(length)])
+    period = float(sum(pattern))
+    if cum[-1] <= 0.0 or period <= 0.0:
+        return [pts]
+    # every dash's start and end along the line
+    starts_in = np.cumsum([0.0] + list(pattern))[:-1][0::2]
+    ons = np.asarray(pattern[0::2])
+    k = np.arange(int(cum[-1] // period) + 1)[:, None] * period
+    a = (k + starts_in[None, :]).ravel()
+    e = np.minimum((k + starts_in[None, :] + ons[None, :]).ravel(), cum[-1])
+    keep = a < cum[-1]
+    out = []
+    for s0, s1 in zip(a[keep].tolist(), e[keep].tolist()):
+        inner = np.flatnonzero((cum > s0) & (cum < s1))
+        where = np.concatenate([[s0], cum[inner], [s1]])
+        out.append(np.column_stack([np.interp(where, cum, pts[:, 0]), np.interp(where, cum, pts[:, 1])]))
+    return out

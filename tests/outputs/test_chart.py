@@ -1,7 +1,8 @@
-"""The joint plot's Pillow charts (planner.outputs.chart): ticks as matplotlib's MaxNLocator
-places them, the column envelope against a per-column loop, and the PNG read back: each curve's
-pixels where its data map, the panels' frames where they are said to be, a long plan's thinned
-line with the ink of the full one."""
+"""The plots' Pillow charts (planner.outputs.chart): ticks as matplotlib's MaxNLocator places
+them, the column envelope against a per-column loop, dashes against their pattern, and the PNGs
+read back: each curve's pixels where its data map, the panels' frames where they are said to be,
+a long plan's thinned line with the ink of the full one, the profile plot's marks at the
+waypoints; neither plot imports matplotlib."""
 
 import numpy as np
 import pytest
@@ -101,7 +102,7 @@ def test_each_curve_is_drawn_where_its_data_map(tmp_path):
     (x0, x1), (yf, _) = p.px([1.0, 2.0], [150.0, 150.0])
     row = red[int(round(float(yf) - 0.5)) - 1:int(round(float(yf) - 0.5)) + 2].any(axis=0)
     inside = row[int(x0) + 2:int(x1) - 2]
-    assert 0.3 < inside.mean() < 0.7                              # dashes: about half inked
+    assert 0.55 < inside.mean() < 0.9          # dashes: 3.7 on, 1.6 off (matplotlib's "--")
     assert not row[int(p.box[0]) + 2:int(x0) - 3].any()
 
 
@@ -145,3 +146,60 @@ def test_bad_data_is_refused_before_a_file_is_written(tmp_path):
     with pytest.raises(ValueError, match="draw_joints: expected t"):
         plots.draw_joints(d, tmp_path / "j.png")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_dashes_follow_their_pattern():
+    pts = np.array([[0.0, 0.0], [27.0, 36.0], [27.0, 96.0]])           # 45 then 60 long
+    pieces = chart._dashed(pts, [7.0, 3.0])
+    lengths = [float(np.hypot(*np.diff(pc, axis=0).T).sum()) for pc in pieces]
+    assert len(pieces) == 11                                            # dashes start at 0, 10, ..., 100
+    assert np.allclose(lengths, [7.0] * 10 + [5.0], atol=1e-9)          # the last one cut at the end, 105
+    assert len(pieces[4]) == 3 and np.allclose(pieces[4][1], [27.0, 36.0])   # 40..47 turns the corner at 45
+    assert np.allclose(pieces[5][0], [27.0, 41.0])                                # 50: 5 up the second leg
+    for pc in pieces:                            # every point on the polyline
+        on_first = np.isclose(pc[:, 1], pc[:, 0] * 4 / 3) & (pc[:, 0] <= 27 + 1e-9)
+        on_second = np.isclose(pc[:, 0], 27.0) & (pc[:, 1] >= 36 - 1e-9)
+        assert (on_first | on_second).all()
+
+
+def test_the_profile_plot_marks_each_waypoint_where_its_joints_map(tmp_path):
+    from pathlib import Path
+
+    from planner.job import load_job
+    from planner.pipeline import run_selection
+    job = load_job(Path(__file__).resolve().parents[2] / "experiments" / "jobs" / "paper_box.toml")
+    reps = [run_selection(job, name) for name in ("paper", "wrist-averse")]
+    panels = plots.plot_profiles(reps, tmp_path / "p.png")
+    img = np.asarray(Image.open(tmp_path / "p.png").convert("RGB"))
+    assert img.shape == (plots.PROFILES_SIZE[1], plots.PROFILES_SIZE[0], 3) and len(panels) == 6
+    last = reps[-1]                                  # drawn last: its marks are on top
+    q = np.degrees(np.vstack([last.q_start, last.selection.q]))
+    hit = _near(img, chart.TAB10[1], 60.0)
+    for j, p in enumerate(panels):
+        X, Y = p.px(np.arange(len(q)), q[:, j])
+        for k, (x, y) in enumerate(zip(X, Y)):
+            if k == 0 and j == 0:
+                continue                             # under the legend
+            r, c = int(round(float(y))), int(round(float(x)))
+            box = hit[r - 2:r + 2, c - 2:c + 2]      # the 4 x 4 pixels around the point
+            assert box.mean() > 0.6, (j, k, x, y)    # the mark's core, 4.6 px across
+
+
+def test_neither_plot_imports_matplotlib(tmp_path):
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+    code = ("import json, sys\n"
+            "from planner.job import load_job\n"
+            "from planner.outputs import plots\n"
+            "from planner.pipeline import plan, run_selection\n"
+            "p = plan(load_job('experiments/jobs/paper_box.toml'))\n"
+            f"plots.joints_png(p, {str(tmp_path / 'j.png')!r})\n"
+            f"plots.plot_profiles([run_selection(p.selection.job, n) for n in ('paper', 'uniform')], {str(tmp_path / 'p.png')!r})\n"
+            "print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib')))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=Path(__file__).resolve().parents[2], timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout.strip().splitlines()[-1]) == []
+    assert (tmp_path / "j.png").read_bytes()[:8] == (tmp_path / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
