@@ -152,7 +152,7 @@ def batch_rows(X: np.ndarray, durations) -> list[PhaseSegment]:
     (:class:`_BatchRow`). Built without the frozen dataclass's ``__init__``, whose six
     ``object.__setattr__`` calls and the two marks cost 3.4 us a move against about 1 us (a ptp
     plan makes one per move): the same attributes (tested)."""
-    out = []
+    out: list[PhaseSegment] = []
     for r, d in enumerate(durations):
         seg = _NEW(_BatchRow)
         seg.__dict__.update(duration=d, _batch=X, _row=r)
