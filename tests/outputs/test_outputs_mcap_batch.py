@@ -144,3 +144,20 @@ def test_bad_blocks_are_refused():
         w.add_messages([1], [0, 1], [np.zeros(2, np.uint8)])
     with pytest.raises(ValueError, match="sequences"):
         w.add_messages([1], [0, 1], [np.zeros((2, 3), np.uint8)], sequences=[0, 2**32])
+
+
+def test_a_failing_compression_fails_the_file_where_it_is_written(monkeypatch):
+    """A chunk is compressed on a thread while the next one is laid out: what that compression
+    raises comes out of the writer's own call that writes the chunk, not from the thread."""
+    from planner.outputs import mcap_batch
+
+    def boom(data):
+        raise MemoryError("zstd: out of memory")
+    monkeypatch.setattr(mcap_batch, "_zstd_compress", boom)
+    w = BatchWriter(io.BytesIO(), chunk_size=10)
+    w.start(profile="", library="x")
+    sid = w.register_schema(name="s", encoding="", data=b"")
+    cid = w.register_channel(topic="/a", message_encoding="json", schema_id=sid)
+    w.add_message(cid, log_time=1, data=b"{}" * 20, publish_time=1)      # closes a chunk: compressed on a thread
+    with pytest.raises(MemoryError, match="zstd: out of memory"):
+        w.add_message(cid, log_time=2, data=b"{}" * 20, publish_time=2)  # the next closes and writes the first

@@ -441,3 +441,30 @@ def test_importing_the_writer_is_cheap():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "[]"
+
+
+def test_tcp_path_json_is_json_dumps_of_the_update():
+    """The /tcp_path message's text written with its points laid straight in
+    (mcap_log.tcp_path_json) is json.dumps of the plain SceneUpdate, for any numbers."""
+    from planner.outputs.mcap_log import tcp_path_json, tcp_path_update
+    rng = np.random.default_rng(7)
+    for M, L in ((0, 0), (1, 0), (5, 2), (3000, 17)):
+        xyz = rng.normal(size=(M, 3)) * 10.0 ** rng.integers(-8, 4, size=(M, 3))
+        if M:
+            xyz[0] = [-0.0, 0.0, 1e-300]
+        lines = rng.normal(size=(L, 2, 3))
+        assert tcp_path_json(123_456_789_012, lines, xyz) == json.dumps(tcp_path_update(123_456_789_012, lines, xyz))
+
+
+def test_frame_rows_in_blocks_are_one_batched_call():
+    """The /tf and /tcp rows computed a block of samples at a time are those of one call over
+    every sample, bit for bit (several blocks and a partial one)."""
+    import robots
+    from kinematics.pinocchio_model import urdf_link_frames
+    from planner.outputs import mcap_log
+    robot = robots.load("lai6r", tool_length_mm=120.0)
+    q = np.random.default_rng(3).uniform(-3, 3, size=(2 * mcap_log._BLOCK + 77, 6))
+    tf_rows, tcp_rows = mcap_log._frame_rows(robot, q)
+    F = urdf_link_frames(robot, q)
+    assert np.array_equal(tf_rows, mcap_log._pose_rows(mcap_log.relative_frames(F)).reshape(len(q), 56))
+    assert np.array_equal(tcp_rows, mcap_log._pose_rows(F[:, -1]))
