@@ -13,6 +13,12 @@
    10-waypoint plan's, the stages, the process's peak RSS over its state before the plan, and the
    tracemalloc peak (in another fresh process, since tracing slows the plan). The same-run
    yardstick: batched forward kinematics (``kinematics.fk``, plain numpy) of as many poses.
+4. The outputs of those plans (``--outputs-child``, a fresh process a size: 100 / 1,000 / 10,000
+   waypoints, ``--quick`` 10 / 100), each file against its baseline in the same run: the MCAP log
+   against mcap-python's own ``Writer`` writing the same messages (``write_mcap(...,
+   library_writer=True)``: the same bytes, checked), the CSV against ``np.savetxt`` of the same
+   numbers (the same text, checked), plan.json against the C JSON encoder on the same data (what
+   its indentation costs), and the joint plot's PNG (no baseline: its time per sample).
 
 Byte code: the cold processes run with Python's byte code cache on (a private
 ``PYTHONPYCACHEPREFIX`` folder, filled by one untimed run first), as an installed ``sixr`` runs;
@@ -201,6 +207,54 @@ def scale_child(n: int, reps: int, trace: bool) -> None:
     print(json.dumps(out))
 
 
+def outputs_child(n: int) -> None:
+    """Each output file of plan(grid_job(n)) against its baseline (module docstring, 4.); prints JSON."""
+    import io
+
+    import numpy as np
+    from bench_timing import grid_job
+
+    from planner.job import parse_job
+    from planner.outputs import export, plots
+    from planner.outputs.files import programmed_lines
+    from planner.outputs.mcap_log import write_mcap
+    from planner.pipeline import plan
+    p = plan(parse_job(grid_job(n)))
+    robot, traj = p.selection.robot, p.trajectory
+    out: dict = {"n": n, "samples": int(len(traj.t))}
+    clock = time.perf_counter
+    with tempfile.TemporaryDirectory() as d:
+        kw = dict(job=p.selection.user_job.model_dump(mode="json"), T_targets=p.selection.T_base_tcp,
+                  summary={"bench": 1}, start_time_ns=p.created_ns, tcp_lines=programmed_lines(traj))
+        got = {}
+        for lib in (False, True):
+            path = Path(d) / f"{lib}.mcap"
+            t0 = clock()
+            write_mcap(path, robot, traj, library_writer=lib, **kw)
+            got[lib] = (clock() - t0, path.read_bytes())
+        out["mcap"] = (got[False][0], got[True][0], got[False][1] == got[True][1], len(got[False][1]))
+        t0 = clock()
+        text = export.trajectory_csv(robot, traj)
+        t_csv = clock() - t0
+        data = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
+        buf = io.StringIO()
+        t0 = clock()
+        np.savetxt(buf, data, fmt="%.10g", delimiter=",")
+        t_save = clock() - t0
+        out["csv"] = (t_csv, t_save, text.split("\n", 1)[1] == buf.getvalue(), len(text))
+        t0 = clock()
+        pj = export.plan_json(p)
+        t_json = clock() - t0
+        obj = json.loads(pj)
+        t0 = clock()
+        json.dumps(obj, allow_nan=False)
+        out["plan.json"] = (t_json, clock() - t0, True, len(pj))
+        t0 = clock()
+        plots.joints_png(p, Path(d) / "joints.png")
+        out["joints.png"] = (clock() - t0, None, True, (Path(d) / "joints.png").stat().st_size)
+    print(json.dumps(out))
+
+
 def child(args: list[str]) -> dict:
     res = subprocess.run([sys.executable, __file__, *args], capture_output=True, text=True, env=ENV)
     if res.returncode != 0:
@@ -213,6 +267,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--phases-child", nargs=2, metavar=("JOB", "OUT"), help=argparse.SUPPRESS)
     ap.add_argument("--scale-child", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--outputs-child", type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument("--reps", type=int, default=3, help=argparse.SUPPRESS)
     ap.add_argument("--trace", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--cold-reps", type=int, default=None,
@@ -227,6 +282,9 @@ def main(argv=None) -> int:
         return 0
     if a.scale_child is not None:
         scale_child(a.scale_child, a.reps, a.trace)
+        return 0
+    if a.outputs_child is not None:
+        outputs_child(a.outputs_child)
         return 0
     import numpy as np
     global ENV
@@ -298,6 +356,19 @@ def main(argv=None) -> int:
         print(f"grid {n:<13} {r['s']:>8.3f} {per * 1e3:>7.2f} {per / per10:>8.2f}x {s['select']:>7.3f} {s['timing']:>7.3f} "
               f"{s['program']:>8.3f} {r['samples']:>8} {r['rss_over_start_mb']:>8.0f} {tr['tracemalloc_peak_mb']:>9.0f} "
               f"{r['fk_s']:>8.4f} {r['s'] / r['fk_s']:>6.0f}x")
+    out_sizes = () if a.no_scale else (10, 100) if a.quick else (100, 1000, 10000)
+    if out_sizes:
+        base_of = {"mcap": "mcap-python's Writer", "csv": "np.savetxt", "plan.json": "C encoder, no indent",
+                   "joints.png": "-"}
+        print(f"\n{'outputs of plan()':<24} {'samples':>8} {'s':>8} {'baseline s':>11} {'ratio':>7} {'same':>5} "
+              f"{'MB':>7} {'us/sample':>10}  baseline")
+    for n in out_sizes:
+        r = child(["--outputs-child", str(n)])
+        for name in ("mcap", "csv", "plan.json", "joints.png"):
+            t, b, same, size = r[name]
+            ratio = f"{t / b:>6.2f}x" if b else f"{'-':>7}"
+            print(f"grid {n:<5} {name:<13} {r['samples']:>8} {t:>8.3f} {(b if b else float('nan')):>11.3f} {ratio} "
+                  f"{'yes' if same else 'NO':>5} {size / 1e6:>7.1f} {t / r['samples'] * 1e6:>10.2f}  {base_of[name]}")
     pycache.cleanup()
     print("\ntargets (issue 17): cold `sixr plan` of the paper job <= 0.35 s with every output; plan() of 10,000 "
           "waypoints <= 0.8 s and <= 100 MB")

@@ -3,9 +3,10 @@
 The drawing's import (numpy, Pillow, its fonts) and the drawing itself (0.1-0.15 s together) are
 a large part of a cold ``sixr plan`` of a small job, and none of it depends on the plan until the
 very end. :class:`PlotWorker` starts ``python -m planner.outputs.plot_worker`` at once (before
-the job is read); the child imports the drawing and numpy, then waits on its standard input for one request: the path of a pickle of
-``(data, png_path)`` (:func:`planner.outputs.plots.joints_data`'s plain values, written to a
-temporary file, so that a large plan never fills the pipe while the child is still importing).
+the job is read); the child imports the drawing and numpy, then waits on its standard input for
+one request: the path of a pickle of ``(data, png_path)`` (:func:`planner.outputs.plots.joints_data`'s
+plain values, written to a temporary file, so that a large plan never fills the pipe while the
+child is still importing).
 It draws with :func:`planner.outputs.plots.draw_joints`, the same code as the in-process
 :func:`planner.outputs.plots.joints_png`, so the file is the same, byte for byte; it answers one
 line on its standard output, ``ok`` or the error.

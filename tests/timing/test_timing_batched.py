@@ -432,6 +432,11 @@ def test_batch_rows_are_the_segments_the_dataclass_makes():
         with pytest.raises(dataclasses.FrozenInstanceError):
             seg.t = X[r, :, :7]
         assert getattr(dataclasses.replace(seg, p=seg.p.copy()), "_batch", None) is None
+        import copy
+        import pickle
+        for twin in (copy.deepcopy(seg), pickle.loads(pickle.dumps(seg))):     # the row travels with its batch
+            assert twin.duration == seg.duration and repr(twin) == repr(ref)
+            assert all(np.array_equal(getattr(twin, n), getattr(ref, n)) for n in "tjpva")
     assert PhaseStack(segs).t.base is not None and np.shares_memory(PhaseStack(segs).p, X)
 
 
