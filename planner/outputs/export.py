@@ -30,15 +30,40 @@ def tcp_speeds(robot, traj) -> np.ndarray:
     return speed
 
 
+#: trajectory CSV rows formatted at once (:func:`csv_blocks`): the rows' numbers as Python floats
+#: and the block's text stay a few MB whatever the plan's length (a 296,000-sample plan at once
+#: held 7.1 million floats, 0.23 GB, and its text twice)
+CSV_BLOCK = 4096
+
+
 def trajectory_csv(robot, traj) -> str:
     """t (s), joints (deg), joint velocities (deg/s), the TCP position (mm, base frame), the
     TCP speed (mm/s) and the TCP orientation as a unit quaternion (w, x, y, z; base frame,
-    w >= 0)."""
+    w >= 0): the header and :func:`csv_blocks` as one text (:func:`write_trajectory_csv` writes
+    them to a file instead)."""
+    return "".join(csv_blocks(robot, traj))
+
+
+def write_trajectory_csv(f, robot, traj) -> None:
+    """:func:`trajectory_csv`'s text written to the text file ``f`` a block at a time."""
+    for text in csv_blocks(robot, traj):
+        f.write(text)
+
+
+def csv_blocks(robot, traj):
+    """The trajectory CSV's header line, then its rows :data:`CSV_BLOCK` samples at a time: each
+    block's forward kinematics, quaternions and text computed for it alone (the same numbers as
+    one call over every sample: each sample's own arithmetic; tested)."""
     from kinematics.transforms import matrix_to_quat
-    T = kinematics.fk(robot, traj.q)
-    data = np.column_stack([traj.t, np.degrees(traj.q), np.degrees(traj.qd), T[:, :3, 3] * 1000.0,
-                            tcp_speeds(robot, traj) * 1000.0, matrix_to_quat(T[:, :3, :3])])
-    return ",".join(CSV_HEADER) + "\n" + csv_rows(data)
+    yield ",".join(CSV_HEADER) + "\n"
+    speed = tcp_speeds(robot, traj) * 1000.0
+    M = len(traj.t)
+    for b0 in range(0, M, CSV_BLOCK):
+        b1 = min(M, b0 + CSV_BLOCK)
+        q = traj.q[b0:b1]
+        T = kinematics.fk(robot, q)
+        yield csv_rows(np.column_stack([traj.t[b0:b1], np.degrees(q), np.degrees(traj.qd[b0:b1]), T[:, :3, 3] * 1000.0,
+                                        speed[b0:b1], matrix_to_quat(T[:, :3, :3])]))
 
 
 def csv_rows(data: np.ndarray) -> str:

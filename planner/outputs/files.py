@@ -200,7 +200,8 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
             (tmp / name).write_text(text)
             lap(name)
         if csv:
-            (tmp / "trajectory.csv").write_text(export.trajectory_csv(p.selection.robot, p.trajectory))
+            with open(tmp / "trajectory.csv", "w") as f:
+                export.write_trajectory_csv(f, p.selection.robot, p.trajectory)
             lap("trajectory.csv")
         if mcap:
             from .mcap_log import cell_shapes, mcap_plan_summary, write_mcap

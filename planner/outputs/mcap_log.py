@@ -183,20 +183,24 @@ def _pose_rows(T: np.ndarray) -> np.ndarray:
     return np.concatenate([T[..., :3, 3], q[..., 1:], q[..., :1]], axis=-1)
 
 
-def _frame_rows(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The ``/tf`` rows (M, 56: each URDF link frame relative to its parent, :func:`_pose_rows`)
-    and the ``/tcp`` rows (M, 7: the TCP in base) of the joints ``q`` (M, 6), computed
-    :data:`_BLOCK` samples at a time: the same numbers as one batched call (each sample's own
-    arithmetic), without its (M, 8, 4, 4) temporaries (2 kB a sample: 0.6 GB for a
-    10,000-waypoint plan's 296,000 samples) and in the cache (1.7x faster at 78,000 samples)."""
-    M = len(q)
-    tf_rows, tcp_rows = np.empty((M, 8 * 7)), np.empty((M, 7))
-    for b0 in range(0, M, _BLOCK):
-        b1 = min(M, b0 + _BLOCK)
-        F = urdf_link_frames(robot, q[b0:b1])                # (B, 8, 4, 4) in base
-        tf_rows[b0:b1] = _pose_rows(relative_frames(F)).reshape(b1 - b0, 8 * 7)
-        tcp_rows[b0:b1] = _pose_rows(F[:, -1])
-    return tf_rows, tcp_rows
+def _tcp_rows(robot, q: np.ndarray) -> np.ndarray:
+    """The ``/tcp`` rows (M, 7: the TCP in base, :func:`_pose_rows`) of the joints ``q`` (M, 6),
+    :data:`_BLOCK` samples at a time (:func:`_tf_rows` module note)."""
+    out = np.empty((len(q), 7))
+    for b0 in range(0, len(q), _BLOCK):
+        out[b0:b0 + _BLOCK] = _pose_rows(urdf_link_frames(robot, q[b0:b0 + _BLOCK])[:, -1])
+    return out
+
+
+def _tf_rows(robot, q: np.ndarray) -> np.ndarray:
+    """The ``/tf`` rows (B, 56) of a block of joints ``q`` (B, 6): each URDF link frame relative
+    to its parent (:func:`relative_frames`, :func:`_pose_rows`). The writer computes them a
+    block at a time as it renders the block, and the ``/tcp`` rows (which the ``/tcp_path``
+    message, written first, needs for every sample) the same way beforehand: the same numbers as
+    one call over every sample (each sample's own arithmetic; tested), without the (M, 8, 4, 4)
+    frames, their relative poses and the rows of every sample at once (2.5 kB a sample: 0.75 GB
+    for a 10,000-waypoint plan's 296,000 samples), and in the cache (1.7x faster at 78,000)."""
+    return _pose_rows(relative_frames(urdf_link_frames(robot, q))).reshape(len(q), 8 * 7)
 
 
 def relative_frames(F: np.ndarray) -> np.ndarray:
@@ -539,10 +543,11 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
 
     sec, nsec = np.divmod(ns, 1_000_000_000)
     stamp = np.column_stack([sec, nsec]).astype(float)        # exact: sec < 2**53
-    tf_rows, tcp_rows = _frame_rows(robot, q)
-    rows = {"/joint_states": (_joint_state_layout(robot.joint_names), (stamp, q, qd)),
-            "/tf": (_tf_layout(), (stamp, tf_rows)),
-            "/tcp": (_tcp_layout(), (stamp, tcp_rows))}
+    tcp_rows = _tcp_rows(robot, q)
+    # each channel's rows of samples b0 .. b1 - 1
+    rows = {"/joint_states": (_joint_state_layout(robot.joint_names), lambda b0, b1: (stamp[b0:b1], q[b0:b1], qd[b0:b1])),
+            "/tf": (_tf_layout(), lambda b0, b1: (stamp[b0:b1], _tf_rows(robot, q[b0:b1]))),
+            "/tcp": (_tcp_layout(), lambda b0, b1: (stamp[b0:b1], tcp_rows[b0:b1]))}
 
     from kinematics.pinocchio_model import urdf
     urdf_text = urdf(robot, collision=collision if collision is not None else urdf_collision_of(robot, job))
@@ -572,8 +577,8 @@ def write_mcap(path, robot, traj, *, T_targets=None, job: dict | str | None = No
         sampled = [ch[topic] for topic in rows]
         for b0 in range(0, M, _BLOCK):             # render a block of samples at a time (cache-sized)
             b1 = min(M, b0 + _BLOCK)               # (the block is part of the text: its numbers' width)
-            w.add_messages(sampled, ns[b0:b1], [layout.render(np.column_stack([v[b0:b1] for v in values]))
-                                                for layout, values in rows.values()], sequences=np.arange(b0, b1))
+            w.add_messages(sampled, ns[b0:b1], [layout.render(np.column_stack(block(b0, b1)))
+                                                for layout, block in rows.values()], sequences=np.arange(b0, b1))
         if job is not None:
             w.add_metadata("job", {"json": job if isinstance(job, str) else _dumps(job)})
         plan = dict(summary or {})

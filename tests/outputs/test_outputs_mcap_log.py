@@ -464,7 +464,9 @@ def test_frame_rows_in_blocks_are_one_batched_call():
     from planner.outputs import mcap_log
     robot = robots.load("lai6r", tool_length_mm=120.0)
     q = np.random.default_rng(3).uniform(-3, 3, size=(2 * mcap_log._BLOCK + 77, 6))
-    tf_rows, tcp_rows = mcap_log._frame_rows(robot, q)
+    B = mcap_log._BLOCK
+    tf_rows = np.concatenate([mcap_log._tf_rows(robot, q[b:b + B]) for b in range(0, len(q), B)])
+    tcp_rows = mcap_log._tcp_rows(robot, q)
     F = urdf_link_frames(robot, q)
     assert np.array_equal(tf_rows, mcap_log._pose_rows(mcap_log.relative_frames(F)).reshape(len(q), 56))
     assert np.array_equal(tcp_rows, mcap_log._pose_rows(F[:, -1]))
