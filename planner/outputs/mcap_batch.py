@@ -12,8 +12,9 @@ dataclasses); the cold ``trajectory.mcap`` phase of ``sixr plan`` went from 128 
 :meth:`BatchWriter.add_messages` lays a block of records out as one byte matrix with numpy
 (headers and bodies side by side), cuts the chunks where the library would (after the first
 message that takes a chunk over ``chunk_size``), and writes each channel's message index as one
-array. Every record is the MCAP specification's (https://mcap.dev/spec), in mcap-python 0.26's
-order and layout; ``tests/outputs/test_outputs_mcap_batch.py`` holds the bytes to the library's
+array, and compresses each closed chunk on a thread while the next one is laid out
+(:class:`_Compression`; zstandard releases the GIL). Every record is the MCAP specification's
+(https://mcap.dev/spec), in mcap-python 0.26's order and layout; ``tests/outputs/test_outputs_mcap_batch.py`` holds the bytes to the library's
 own writer driven through :class:`LibraryWriter` (the reference path).
 
 API: :class:`BatchWriter` (``start``, ``register_schema``, ``register_channel``, ``add_message``,

@@ -185,7 +185,7 @@ def _pose_rows(T: np.ndarray) -> np.ndarray:
 
 def _tcp_rows(robot, q: np.ndarray) -> np.ndarray:
     """The ``/tcp`` rows (M, 7: the TCP in base, :func:`_pose_rows`) of the joints ``q`` (M, 6),
-    :data:`_BLOCK` samples at a time (:func:`_tf_rows` module note)."""
+    :data:`_BLOCK` samples at a time (why: :func:`_tf_rows`)."""
     out = np.empty((len(q), 7))
     for b0 in range(0, len(q), _BLOCK):
         out[b0:b0 + _BLOCK] = _pose_rows(urdf_link_frames(robot, q[b0:b0 + _BLOCK])[:, -1])
