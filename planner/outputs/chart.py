@@ -16,8 +16,8 @@ Rendering: everything is drawn ``SCALE`` times larger and reduced by a box filte
 otherwise. A line of more samples than ``4 x`` its panel's width in drawn pixels is drawn through
 each pixel column's minimum and maximum (:func:`column_envelope`): the same ink, the extremes
 kept, for a plan of any length. Text is Pillow's default font at a size
-(:func:`PIL.ImageFont.load_default`; FreeType's Aileron in Pillow's wheels, the bitmap font where
-FreeType is missing: smaller, but every label is still drawn). Layouts are fixed (no text is
+(:func:`PIL.ImageFont.load_default`; FreeType's Aileron in Pillow's wheels; where FreeType is
+missing, its fixed-size bitmap font, drawn at its own size). Layouts are fixed (no text is
 measured to place the panels), so the same data gives the same PNG, byte for byte, in any process.
 
 :meth:`Chart.panel` returns each panel's pixel box and data limits (:class:`Panel`), which the
@@ -159,7 +159,7 @@ class Chart:
             from PIL import ImageFont
             try:
                 self._fonts[key] = ImageFont.load_default(size=key)
-            except TypeError:       # a Pillow without sizes: the bitmap font
+            except (ImportError, OSError):      # a Pillow built without FreeType: its bitmap font
                 self._fonts[key] = ImageFont.load_default()
         return self._fonts[key]
 
@@ -168,10 +168,17 @@ class Chart:
         for px in FONT_SIZES:
             self.font(px)
 
+    def _grow(self, font) -> int:
+        """How many drawn pixels one of the font's pixels takes: :data:`SCALE` for a sized
+        (FreeType) font, loaded at the drawn size; a fixed-size bitmap font (a Pillow without
+        FreeType) is drawn at its own size and enlarged, so that it keeps it in the output."""
+        return 1 if hasattr(font, "size") else SCALE
+
     def text_width(self, s: str, px: float = 13) -> float:
         """The ink width of ``s`` at ``px``, output pixels."""
-        l, _, r, _ = self.draw.textbbox((0, 0), s, font=self.font(px))
-        return (r - l) / SCALE
+        f = self.font(px)
+        l, _, r, _ = self.draw.textbbox((0, 0), s, font=f)
+        return (r - l) * self._grow(f) / SCALE
 
     def text(self, x: float, y: float, s: str, px: float = 13, anchor: str = "lt", fill=INK, angle: float = 0.0) -> None:
         """Text at ``(x, y)`` (output pixels): ``anchor`` is two letters, horizontal ``l``/``c``/``r``
@@ -179,7 +186,8 @@ class Chart:
         ``angle``, degrees anticlockwise, is not 0: matplotlib's default rotation mode)."""
         f = self.font(px)
         l, t, r, b = self.draw.textbbox((0, 0), s, font=f)
-        if angle == 0.0:
+        grow = self._grow(f)
+        if angle == 0.0 and grow == 1:
             X, Y = x * SCALE, y * SCALE
             X -= {"l": l, "c": (l + r) / 2, "r": r}[anchor[0]]
             Y -= {"t": t, "m": (t + b) / 2, "b": b}[anchor[1]]
@@ -188,7 +196,10 @@ class Chart:
         from PIL import Image, ImageDraw
         mask = Image.new("L", (int(r - l) + 2, int(b - t) + 2), 0)
         ImageDraw.Draw(mask).text((1 - l, 1 - t), s, font=f, fill=255)
-        mask = mask.rotate(angle, resample=Image.Resampling.BICUBIC, expand=True)
+        if grow > 1:
+            mask = mask.resize((mask.width * grow, mask.height * grow), Image.Resampling.NEAREST)
+        if angle:
+            mask = mask.rotate(angle, resample=Image.Resampling.BICUBIC, expand=True)
         X = x * SCALE - {"l": 0, "c": mask.width / 2, "r": mask.width}[anchor[0]]
         Y = y * SCALE - {"t": 0, "m": mask.height / 2, "b": mask.height}[anchor[1]]
         X, Y = round(X), round(Y)

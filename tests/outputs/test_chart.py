@@ -203,3 +203,29 @@ def test_neither_plot_imports_matplotlib(tmp_path):
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout.strip().splitlines()[-1]) == []
     assert (tmp_path / "j.png").read_bytes()[:8] == (tmp_path / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_without_freetype_the_plots_use_the_bitmap_font(tmp_path, monkeypatch):
+    """A Pillow built without FreeType cannot size its default font (load_default(size) raises
+    ImportError; load_default() is the bitmap font): the charts fall back to it, drawn at its own
+    size, and still write both PNGs."""
+    from pathlib import Path
+
+    from PIL import ImageFont
+
+    from planner.job import load_job
+    from planner.pipeline import run_selection
+
+    def no_freetype(size=None):
+        if size is not None:
+            raise ImportError("The _imagingft C module is not installed")
+        return ImageFont.load_default_imagefont()
+    monkeypatch.setattr(ImageFont, "load_default", no_freetype)
+    plots.draw_joints(_synthetic(), tmp_path / "j.png")
+    job = load_job(Path(__file__).resolve().parents[2] / "experiments" / "jobs" / "paper_box.toml")
+    plots.plot_profiles([run_selection(job, "paper")], tmp_path / "p.png")
+    for name in ("j.png", "p.png"):
+        img = np.asarray(Image.open(tmp_path / name).convert("L"))
+        assert img.shape[0] > 500 and (img < 100).mean() > 0.002     # frames, curves and text drawn
+    c = chart.Chart(10, 10)
+    assert c.text_width("0123456789") > 40         # the bitmap font's 6 px a digit in the output, not half
