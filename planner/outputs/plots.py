@@ -49,7 +49,8 @@ def plot_profiles(reports, path) -> list:
     labels = ["start"] + [wp.name or str(i + 1) for i, wp in enumerate(reports[0].job.waypoints)]
     named = len(x) <= PROFILES_NAMED
     ticks = x if named else x[:: max(1, len(x) // 10)]
-    styles = ["-", "--", ":", "-."]
+    # profile n's colour, width (px: 3.5 pt less 0.6 pt a profile, at least 1 pt, at 110 dpi), line style, marker
+    looks = [(TAB10[n % 10], max(1.0, 3.5 - 0.6 * n) * 110 / 72, ("-", "--", ":", "-.")[n % 4], 4.6) for n in range(len(ok))]
     paths = [np.degrees(np.vstack([rep.q_start, rep.selection.q])) for rep in ok]
     span = (x[0] - 0.05 * max(1.0, x[-1]), x[-1] + 0.05 * max(1.0, x[-1]))
     c = Chart(*PROFILES_SIZE)
@@ -60,13 +61,12 @@ def plot_profiles(reports, path) -> list:
         p = c.panel(box, span, (ys.min(), ys.max()), xlabels=bottom, ylabel="deg", title=str(names[j]),
                     xticks=ticks, xticklabels=(labels if named else [str(int(v)) for v in ticks]),
                     label_angle=45.0 if (bottom and named) else 0.0)
-        for n, q in enumerate(paths):
-            c.line(p, x, q[:, j], TAB10[n % 10], max(1.0, 3.5 - 0.6 * n) * 110 / 72, styles[n % 4], marker=4.6)
+        for q, (color, width, style, marker) in zip(paths, looks):
+            c.line(p, x, q[:, j], color, width, style, marker)
         panels.append(p)
     if ok:
-        c.legend(panels[0].box[0] + 6, panels[0].box[1] + 6,
-                 [(rep.profile.name, TAB10[n % 10], max(1.0, 3.5 - 0.6 * n) * 110 / 72, styles[n % 4], 4.6)
-                  for n, rep in enumerate(ok)], anchor="lt", columns=1)
+        c.legend(panels[0].box[0] + 6, panels[0].box[1] + 6, [(rep.profile.name, *look) for rep, look in zip(ok, looks)],
+                 anchor="lt", columns=1)
     c.text(PROFILES_SIZE[0] / 2, 12, f"{reports[0].job.name}: joint paths per weight profile ({reports[0].robot.title})",
            px=16, anchor="ct")
     c.save(path)
