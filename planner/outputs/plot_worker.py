@@ -124,13 +124,14 @@ def main() -> int:
 
     from . import plots
     plots.warm()
+    canvas = plots.joints_canvas()      # the blank figure needs no data: made while the plan is made
     line = sys.stdin.readline().strip()
     if not line:                # closed without a request
         return 0
     try:
         with open(line, "rb") as f:
             data, png_path = pickle.load(f)
-        plots.draw_joints(data, png_path)
+        plots.draw_joints(data, png_path, canvas)
     except Exception as exc:    # reported to the parent, which fails the output set
         print(f"{type(exc).__name__}: {exc}", flush=True)
         return 1

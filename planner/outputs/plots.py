@@ -15,9 +15,13 @@ import numpy as np
 
 
 def warm() -> None:
-    """Import the drawing and load its fonts, without drawing anything that is kept (the plot
-    worker's start, :mod:`planner.outputs.plot_worker`)."""
+    """Import the drawing, its PNG writer and its fonts, without drawing anything that is kept
+    (the plot worker's start, :mod:`planner.outputs.plot_worker`). ``PIL.Image.preinit`` imports
+    Pillow's five common format plugins, which its first ``save`` would otherwise import (9 ms)."""
+    from PIL import Image
+
     from .chart import Chart
+    Image.preinit()
     Chart(1, 1).warm()
 
 
@@ -120,11 +124,20 @@ def joints_boxes() -> list[tuple[float, float, float, float]]:
     return boxes
 
 
-def draw_joints(d: dict, path) -> list:
+def joints_canvas():
+    """A blank canvas of the joint plot's size (:class:`planner.outputs.chart.Chart`): the part of
+    :func:`draw_joints` that needs no data (its 2x image allocated and filled, 10-15 ms), which
+    the plot worker makes while it waits for the plan (the same PNG either way)."""
+    from .chart import Chart
+    return Chart(*JOINTS_SIZE)
+
+
+def draw_joints(d: dict, path, canvas=None) -> list:
     """The joint plot of :func:`joints_data`'s ``d`` as a PNG at ``path`` (:func:`joints_png`),
-    drawn with :mod:`planner.outputs.chart`. Returns the three :class:`planner.outputs.chart.Panel`
-    (angles, velocities, TCP speed): where each data value was drawn."""
-    from .chart import TAB10, Chart
+    drawn with :mod:`planner.outputs.chart` on ``canvas`` (a fresh :func:`joints_canvas`, used
+    once) or on a new one. Returns the three :class:`planner.outputs.chart.Panel` (angles,
+    velocities, TCP speed): where each data value was drawn."""
+    from .chart import TAB10
     t = np.asarray(d["t"], dtype=float)
     q, qd, v = (np.asarray(d[k], dtype=float) for k in ("q_deg", "qd_deg_s", "tcp_mm_s"))
     names, feeds, tw = d["joint_names"], d["feeds"], np.asarray(d["t_ends"], dtype=float)
@@ -134,7 +147,7 @@ def draw_joints(d: dict, path) -> list:
     span = (float(t[0]), float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1.0)
     xlim = (span[0] - 0.05 * (span[1] - span[0]), span[1] + 0.05 * (span[1] - span[0]))
     speed = np.concatenate([v, [f[0] for f in feeds]]) if feeds else v
-    c = Chart(*JOINTS_SIZE)
+    c = canvas if canvas is not None else joints_canvas()
     b1, b2, b3 = joints_boxes()
     p1 = c.panel(b1, xlim, (q.min(), q.max()), xlabels=False, ylabel="joint angle (deg)", marks=tw)
     p2 = c.panel(b2, xlim, (qd.min(), qd.max()), xlabels=False, ylabel="joint velocity (deg/s)", marks=tw)

@@ -94,3 +94,17 @@ def test_second_core_free_follows_the_cpus_and_the_load(monkeypatch):
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
     monkeypatch.setattr(os, "getloadavg", lambda: (0.0, 0.0, 0.0))
     assert not plot_worker.second_core_free()                            # one CPU: nothing to overlap on
+
+
+def test_a_canvas_made_before_the_data_draws_the_same_png(paper_plan, tmp_path):
+    """The blank canvas the worker makes while it waits (plots.joints_canvas), after warm() and
+    with another plot drawn in between, gives the PNG of a fresh one, byte for byte."""
+    data = plots.joints_data(paper_plan)
+    plots.warm()
+    canvas = plots.joints_canvas()
+    plots.draw_joints(data, tmp_path / "between.png")
+    plots.draw_joints(data, tmp_path / "prebuilt.png", canvas)
+    plots.joints_png(paper_plan, tmp_path / "fresh.png")
+    fresh = (tmp_path / "fresh.png").read_bytes()
+    assert fresh[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "prebuilt.png").read_bytes() == fresh == (tmp_path / "between.png").read_bytes()
