@@ -54,16 +54,39 @@ def csv_blocks(robot, traj):
     """The trajectory CSV's header line, then its rows :data:`CSV_BLOCK` samples at a time: each
     block's forward kinematics, quaternions and text computed for it alone (the same numbers as
     one call over every sample: each sample's own arithmetic; tested)."""
-    from kinematics.transforms import matrix_to_quat
     yield ",".join(CSV_HEADER) + "\n"
     speed = tcp_speeds(robot, traj) * 1000.0
+    for b0 in range(0, len(traj.t), CSV_BLOCK):
+        yield csv_rows(_csv_numbers(robot, traj, speed, b0, b0 + CSV_BLOCK))
+
+
+def csv_array(robot, traj) -> np.ndarray:
+    """The trajectory CSV's numbers, (M, 24) in :data:`CSV_HEADER`'s order, computed a block at a
+    time (:func:`csv_blocks`' numbers): what the plot worker writes as text for a long plan
+    (:func:`write_csv_array`)."""
+    speed = tcp_speeds(robot, traj) * 1000.0
     M = len(traj.t)
+    out = np.empty((M, len(CSV_HEADER)))
     for b0 in range(0, M, CSV_BLOCK):
-        b1 = min(M, b0 + CSV_BLOCK)
-        q = traj.q[b0:b1]
-        T = kinematics.fk(robot, q)
-        yield csv_rows(np.column_stack([traj.t[b0:b1], np.degrees(q), np.degrees(traj.qd[b0:b1]), T[:, :3, 3] * 1000.0,
-                                        speed[b0:b1], matrix_to_quat(T[:, :3, :3])]))
+        out[b0:b0 + CSV_BLOCK] = _csv_numbers(robot, traj, speed, b0, b0 + CSV_BLOCK)
+    return out
+
+
+def write_csv_array(f, data: np.ndarray) -> None:
+    """The trajectory CSV of :func:`csv_array`'s ``data`` written to the text file ``f``: the
+    header, then the rows :data:`CSV_BLOCK` at a time (:func:`write_trajectory_csv`'s text)."""
+    f.write(",".join(CSV_HEADER) + "\n")
+    for b0 in range(0, len(data), CSV_BLOCK):
+        f.write(csv_rows(data[b0:b0 + CSV_BLOCK]))
+
+
+def _csv_numbers(robot, traj, speed: np.ndarray, b0: int, b1: int) -> np.ndarray:
+    """The CSV's numbers of samples ``b0 .. b1 - 1`` (``speed``: the TCP speeds, mm/s)."""
+    from kinematics.transforms import matrix_to_quat
+    q = traj.q[b0:b1]
+    T = kinematics.fk(robot, q)
+    return np.column_stack([traj.t[b0:b1], np.degrees(q), np.degrees(traj.qd[b0:b1]), T[:, :3, 3] * 1000.0,
+                            speed[b0:b1], matrix_to_quat(T[:, :3, :3])])
 
 
 def csv_rows(data: np.ndarray) -> str:

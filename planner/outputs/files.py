@@ -166,6 +166,13 @@ def programmed_lines(traj) -> list:
     return [(seg.line.T0[:3, 3], seg.line.T1[:3, 3]) for seg in traj.segments if hasattr(seg, "line")]
 
 
+#: a plan of this many samples or more has its CSV written by the plot worker too (when one draws
+#: the PNG), beside the MCAP log written here: the CSV's text costs ~10 us a sample (2.5-3 s of a
+#: 10,000-waypoint plan's 296,000), the PNG there ~3.6; below, the helper would be the last to
+#: finish (the paper job: PNG 0.1 s there, CSV 13 ms here)
+CSV_BY_WORKER = 50_000
+
+
 def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv: bool = True,
                   durable: bool = False, seconds: dict | None = None, plotter=None) -> list:
     """Write every output into ``out_dir`` atomically: all files are built in a temporary
@@ -174,8 +181,9 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
     a caller that then reports them as done (the service). ``seconds``, when given, receives the
     wall time of each file (file name -> s, its imports included; ``commit``: the renames), for
     the benchmarks. ``plotter``: a :class:`planner.outputs.plot_worker.PlotWorker` that draws the
-    PNG in its own process while the other files are written (the same file; when it is not
-    running, the PNG is drawn here). Returns the written paths."""
+    PNG in its own process while the other files are written, and writes the CSV too for a plan
+    of :data:`CSV_BY_WORKER` samples or more (the same files; when it is not running, they are
+    written here). Returns the written paths."""
     import time
     clock = time.perf_counter
     t = clock()
@@ -192,14 +200,17 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
     tmp = _sibling_tmp(out)
     try:
         by_worker = png and plotter is not None and plotter.ready()
+        csv_by_worker = by_worker and csv and len(p.trajectory.t) >= CSV_BY_WORKER
         if by_worker:
             from .plots import joints_data
-            plotter.draw(joints_data(p), tmp / "joints.png")
-            lap("joints.png (handed over)")
+            plotter.draw(joints_data(p), tmp / "joints.png",
+                         csv=(export.csv_array(p.selection.robot, p.trajectory), tmp / "trajectory.csv")
+                         if csv_by_worker else None)
+            lap("joints.png (handed over)" + (" and trajectory.csv" if csv_by_worker else ""))
         for name, text in p.program_files.items():
             (tmp / name).write_text(text)
             lap(name)
-        if csv:
+        if csv and not csv_by_worker:
             with open(tmp / "trajectory.csv", "w") as f:
                 export.write_trajectory_csv(f, p.selection.robot, p.trajectory)
             lap("trajectory.csv")
@@ -217,7 +228,7 @@ def write_outputs(p: Plan, out_dir, *, png: bool = True, mcap: bool = True, csv:
         lap("plan.json")
         if by_worker:           # last: every other file is written while the helper draws
             plotter.wait()
-            lap("joints.png (waited for)")
+            lap("joints.png (waited for)" + (" and trajectory.csv" if csv_by_worker else ""))
         elif png:
             from .plots import joints_png
             joints_png(p, tmp / "joints.png")

@@ -8,8 +8,11 @@ one request: the path of a pickle of ``(data, png_path)`` (:func:`planner.output
 plain values, written to a temporary file, so that a large plan never fills the pipe while the
 child is still importing).
 It draws with :func:`planner.outputs.plots.draw_joints`, the same code as the in-process
-:func:`planner.outputs.plots.joints_png`, so the file is the same, byte for byte; it answers one
-line on its standard output, ``ok`` or the error.
+:func:`planner.outputs.plots.joints_png`, so the file is the same, byte for byte. For a long
+plan the request also holds the trajectory CSV's numbers, which the helper writes as text
+(:data:`planner.outputs.files.CSV_BY_WORKER`: 2.5-3 s of a 10,000-waypoint plan, beside the MCAP
+log the planning process writes meanwhile). It answers one line on its standard output, ``ok``
+or the error.
 
 :func:`planner.outputs.files.write_outputs` takes a worker (``plotter``): it hands the plot over
 first, writes the other files meanwhile and waits for the PNG before it commits the set; a
@@ -63,9 +66,12 @@ class PlotWorker:
         """The helper runs and has no request yet: :meth:`draw` may be called."""
         return self.proc is not None and self.proc.poll() is None and self._req is None
 
-    def draw(self, data: dict, png_path) -> None:
+    def draw(self, data: dict, png_path, csv=None) -> None:
         """Hand the plot of ``data`` (:func:`planner.outputs.plots.joints_data`) to the helper, to
-        be written at ``png_path``; returns at once (:meth:`wait` for the file)."""
+        be written at ``png_path``, and ``csv`` when given, ``(numbers, csv_path)``: the
+        trajectory CSV of :func:`planner.outputs.export.csv_array`'s numbers, to be written at
+        ``csv_path`` (:func:`planner.outputs.export.write_csv_array`). Returns at once
+        (:meth:`wait` for the files)."""
         if not self.ready():
             raise RuntimeError("plot worker: not running or already used")
         assert self.proc is not None and self.proc.stdin is not None
@@ -73,7 +79,8 @@ class PlotWorker:
         import tempfile
         fd, self._req = tempfile.mkstemp(prefix=".sixr-plot.", suffix=".pkl")
         with os.fdopen(fd, "wb") as f:
-            pickle.dump((data, str(png_path)), f, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump((data, str(png_path), None if csv is None else (csv[0], str(csv[1]))), f,
+                        protocol=pickle.HIGHEST_PROTOCOL)
         try:
             self.proc.stdin.write(self._req + "\n")
             self.proc.stdin.flush()           # (communicate() closes it)
@@ -81,7 +88,7 @@ class PlotWorker:
             pass
 
     def wait(self) -> None:
-        """Block until the helper has written the PNG; a RuntimeError with its message if it failed."""
+        """Block until the helper has written its files; a RuntimeError with its message if it failed."""
         if self.proc is None or self._req is None:
             raise RuntimeError("plot worker: no plot was requested")
         try:
@@ -130,8 +137,13 @@ def main() -> int:
         return 0
     try:
         with open(line, "rb") as f:
-            data, png_path = pickle.load(f)
+            data, png_path, csv = pickle.load(f)
         plots.draw_joints(data, png_path, canvas)
+        if csv is not None:             # a long plan's CSV (its numbers computed by the planner)
+            from .export import write_csv_array
+            numbers, csv_path = csv
+            with open(csv_path, "w") as out:
+                write_csv_array(out, numbers)
     except Exception as exc:    # reported to the parent, which fails the output set
         print(f"{type(exc).__name__}: {exc}", flush=True)
         return 1

@@ -108,3 +108,23 @@ def test_a_canvas_made_before_the_data_draws_the_same_png(paper_plan, tmp_path):
     fresh = (tmp_path / "fresh.png").read_bytes()
     assert fresh[:8] == b"\x89PNG\r\n\x1a\n"
     assert (tmp_path / "prebuilt.png").read_bytes() == fresh == (tmp_path / "between.png").read_bytes()
+
+
+def test_a_long_plans_csv_is_written_by_the_worker_the_same(paper_plan, tmp_path, monkeypatch):
+    """Above files.CSV_BY_WORKER samples the worker writes the trajectory CSV too: the same text
+    as in-process, its time under the hand-over's and the wait's names; a failure there fails
+    the set and leaves nothing."""
+    from planner.outputs import export, files
+    monkeypatch.setattr(files, "CSV_BY_WORKER", 100)           # the paper job's 1,999 samples: by the worker
+    sec: dict = {}
+    with PlotWorker() as w:
+        write_outputs(paper_plan, tmp_path / "o", plotter=w, seconds=sec)
+    assert (tmp_path / "o" / "trajectory.csv").read_text() == export.trajectory_csv(paper_plan.selection.robot,
+                                                                                    paper_plan.trajectory)
+    assert "trajectory.csv" not in sec and "joints.png (handed over) and trajectory.csv" in sec
+    monkeypatch.setattr(export, "csv_array", lambda robot, traj: np.zeros(5))       # rows that cannot be written
+    with PlotWorker() as w:
+        with pytest.raises(RuntimeError, match="plot worker failed"):
+            write_outputs(paper_plan, tmp_path / "bad", plotter=w)
+    assert not (tmp_path / "bad").exists()
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["o"]
