@@ -15,9 +15,10 @@ Rendering: everything is drawn ``SCALE`` times larger and reduced by a box filte
 (:meth:`PIL.Image.Image.reduce`), Pillow's lines and text being drawn without anti-aliasing
 otherwise. A line of more samples than ``4 x`` its panel's width in drawn pixels is drawn through
 each pixel column's minimum and maximum (:func:`column_envelope`): the same ink, the extremes
-kept, for a plan of any length. Text is Pillow's default font at a size
-(:func:`PIL.ImageFont.load_default`; FreeType's Aileron in Pillow's wheels; where FreeType is
-missing, its fixed-size bitmap font, drawn at its own size). Layouts are fixed (no text is
+kept, for a plan of any length. Text is DejaVu Sans, matplotlib's font, read from its installed file
+without importing it (:func:`font_file`), else Pillow's default font at a size
+(:func:`PIL.ImageFont.load_default`: Aileron, ASCII mostly); where FreeType is missing, Pillow's
+fixed-size bitmap font, drawn at its own size. Layouts are fixed (no text is
 measured to place the panels), so the same data gives the same PNG, byte for byte, in any process.
 
 :meth:`Chart.panel` returns each panel's pixel box and data limits (:class:`Panel`), which the
@@ -26,6 +27,7 @@ tests use to find the drawn curves in the image.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -135,6 +137,25 @@ class Panel:
         return xs, ys
 
 
+@functools.lru_cache(maxsize=1)
+def font_file() -> str | None:
+    """DejaVu Sans, matplotlib's own font file, found without importing matplotlib (installed as
+    toppra's dependency): it has Latin, Greek and Cyrillic letters (job and waypoint names such as
+    "Zelle Ä"), which Pillow's default font (Aileron, ASCII mostly) draws as boxes; None when it
+    is not there."""
+    import importlib.util
+    import os
+    try:
+        spec = importlib.util.find_spec("matplotlib")
+    except (ImportError, ValueError):
+        return None
+    for folder in (spec.submodule_search_locations or []) if spec is not None else []:
+        path = os.path.join(folder, "mpl-data", "fonts", "ttf", "DejaVuSans.ttf")
+        if os.path.isfile(path):
+            return path
+    return None
+
+
 #: matplotlib's dash patterns ("lines.dashed_pattern" and the others), in line widths
 DASHES = {"-": None, "--": (3.7, 1.6), ":": (1.0, 1.65), "-.": (6.4, 1.6, 1.0, 1.6)}
 #: more points than this on a line: no markers (a mark per point would be a blot)
@@ -153,12 +174,14 @@ class Chart:
         self._fonts: dict = {}
 
     def font(self, px: float):
-        """Pillow's default font at ``px`` output pixels (cached)."""
+        """The charts' font at ``px`` output pixels (cached): DejaVu Sans (:func:`font_file`) when
+        it is there, else Pillow's default font."""
         key = round(px * SCALE)
         if key not in self._fonts:
             from PIL import ImageFont
             try:
-                self._fonts[key] = ImageFont.load_default(size=key)
+                path = font_file()
+                self._fonts[key] = ImageFont.truetype(path, key) if path else ImageFont.load_default(size=key)
             except (ImportError, OSError):      # a Pillow built without FreeType: its bitmap font
                 self._fonts[key] = ImageFont.load_default()
         return self._fonts[key]

@@ -220,7 +220,11 @@ def test_without_freetype_the_plots_use_the_bitmap_font(tmp_path, monkeypatch):
         if size is not None:
             raise ImportError("The _imagingft C module is not installed")
         return ImageFont.load_default_imagefont()
+
+    def no_truetype(*a, **k):
+        raise ImportError("The _imagingft C module is not installed")
     monkeypatch.setattr(ImageFont, "load_default", no_freetype)
+    monkeypatch.setattr(ImageFont, "truetype", no_truetype)
     plots.draw_joints(_synthetic(), tmp_path / "j.png")
     job = load_job(Path(__file__).resolve().parents[2] / "experiments" / "jobs" / "paper_box.toml")
     plots.plot_profiles([run_selection(job, "paper")], tmp_path / "p.png")
@@ -229,3 +233,18 @@ def test_without_freetype_the_plots_use_the_bitmap_font(tmp_path, monkeypatch):
         assert img.shape[0] > 500 and (img < 100).mean() > 0.002     # frames, curves and text drawn
     c = chart.Chart(10, 10)
     assert c.text_width("0123456789") > 40         # the bitmap font's 6 px a digit in the output, not half
+
+
+def test_the_charts_font_draws_the_letters_of_job_names(tmp_path, monkeypatch):
+    """DejaVu Sans (matplotlib's font file, found without importing matplotlib) draws letters
+    beyond ASCII that job and waypoint names hold (not the box of a missing glyph); without the
+    file the charts use Pillow's default font and still draw."""
+    path = chart.font_file()
+    assert path is not None and path.endswith("DejaVuSans.ttf")
+    f = chart.Chart(10, 10).font(13)
+    box = bytes(f.getmask("\U000e0000"))            # a code point no font has: the missing-glyph box
+    for letter in ("A", "\u00c4", "\u03a9", "\u0416"):  # A, A-umlaut, Omega, Cyrillic Zhe
+        assert bytes(f.getmask(letter)) != box, letter
+    monkeypatch.setattr(chart, "font_file", lambda: None)
+    plots.draw_joints(_synthetic(), tmp_path / "j.png")
+    assert (tmp_path / "j.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
