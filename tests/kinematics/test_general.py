@@ -146,6 +146,7 @@ def test_solution_sets_equal_the_closed_form_class(name):
 
 
 # ------------------------------------------------------------------ against outside solvers
+@pytest.mark.slow          # 6-8 s an arm: the slowest checks of the default run (issue 17 stop's --durations)
 @pytest.mark.parametrize("name", OWN[:2] + ["offset_everything"])
 def test_every_solution_of_a_dense_multistart_is_ours(name):
     """No solution missed that 300 random starts of damped least squares find (20 poses; the
