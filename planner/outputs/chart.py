@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,7 +70,8 @@ def nice_ticks(lo: float, hi: float, most: int = 9) -> np.ndarray:
 
 def tick_labels(ticks: np.ndarray) -> list[str]:
     """The ticks as text with as many decimals as their step needs (``0``, ``2.5``, ``0.05``),
-    ``-`` before negative values (the default font has no minus sign) and ``0`` for a rounded zero."""
+    ``-`` before negative values (Pillow's fonts, the fallbacks, have no minus sign) and ``0``
+    for a rounded zero."""
     if len(ticks) < 2:
         return [_num(float(v), 0) for v in ticks]
     step = float(ticks[1] - ticks[0])
@@ -156,6 +158,9 @@ def font_file() -> str | None:
     return None
 
 
+#: the loaded fonts of this thread, by (drawn size, font file): :meth:`Chart.font`
+_FONTS = threading.local()
+
 #: matplotlib's dash patterns ("lines.dashed_pattern" and the others), in line widths
 DASHES = {"-": None, "--": (3.7, 1.6), ":": (1.0, 1.65), "-.": (6.4, 1.6, 1.0, 1.6)}
 #: more points than this on a line: no markers (a mark per point would be a blot)
@@ -171,23 +176,24 @@ class Chart:
         self.size = (width, height)
         self.image = Image.new("RGB", (width * SCALE, height * SCALE), (255, 255, 255))
         self.draw = ImageDraw.Draw(self.image)
-        self._fonts: dict = {}
 
     def font(self, px: float):
-        """The charts' font at ``px`` output pixels (cached): DejaVu Sans (:func:`font_file`) when
-        it is there, else Pillow's default font."""
-        key = round(px * SCALE)
-        if key not in self._fonts:
+        """The charts' font at ``px`` output pixels: DejaVu Sans (:func:`font_file`) when it is
+        there, else Pillow's default font. Loaded once per size and thread (1-2 ms each; a
+        FreeType face is not shared between threads), for every chart drawn there."""
+        key = (round(px * SCALE), font_file())
+        fonts = _FONTS.__dict__.setdefault("by_key", {})
+        if key not in fonts:
             from PIL import ImageFont
+            size, path = key
             try:
-                path = font_file()
-                self._fonts[key] = ImageFont.truetype(path, key) if path else ImageFont.load_default(size=key)
+                fonts[key] = ImageFont.truetype(path, size) if path else ImageFont.load_default(size=size)
             except (ImportError, OSError):      # a Pillow built without FreeType: its bitmap font
-                self._fonts[key] = ImageFont.load_default()
-        return self._fonts[key]
+                fonts[key] = ImageFont.load_default()
+        return fonts[key]
 
     def warm(self) -> None:
-        """Load the fonts the charts use (Pillow's font loading is a few ms each)."""
+        """Load the fonts the charts use, for the charts drawn later in this thread."""
         for px in FONT_SIZES:
             self.font(px)
 

@@ -4,6 +4,8 @@ read back: each curve's pixels where its data map, the panels' frames where they
 a long plan's thinned line with the ink of the full one, the profile plot's marks at the
 waypoints; neither plot imports matplotlib."""
 
+import threading
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -225,6 +227,7 @@ def test_without_freetype_the_plots_use_the_bitmap_font(tmp_path, monkeypatch):
         raise ImportError("The _imagingft C module is not installed")
     monkeypatch.setattr(ImageFont, "load_default", no_freetype)
     monkeypatch.setattr(ImageFont, "truetype", no_truetype)
+    monkeypatch.setattr(chart, "_FONTS", threading.local())     # none of the fonts loaded before
     plots.draw_joints(_synthetic(), tmp_path / "j.png")
     job = load_job(Path(__file__).resolve().parents[2] / "experiments" / "jobs" / "paper_box.toml")
     plots.plot_profiles([run_selection(job, "paper")], tmp_path / "p.png")
@@ -246,5 +249,25 @@ def test_the_charts_font_draws_the_letters_of_job_names(tmp_path, monkeypatch):
     for letter in ("A", "\u00c4", "\u03a9", "\u0416"):  # A, A-umlaut, Omega, Cyrillic Zhe
         assert bytes(f.getmask(letter)) != box, letter
     monkeypatch.setattr(chart, "font_file", lambda: None)
+    monkeypatch.setattr(chart, "_FONTS", threading.local())
     plots.draw_joints(_synthetic(), tmp_path / "j.png")
     assert (tmp_path / "j.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_fonts_are_loaded_once_per_thread_for_every_chart(monkeypatch):
+    """warm() loads the fonts for the charts drawn later in the thread (the plot worker warms
+    before the plan arrives); another thread loads its own (a FreeType face is not shared)."""
+    from PIL import ImageFont
+    monkeypatch.setattr(chart, "_FONTS", threading.local())
+    loads = []
+    real = ImageFont.truetype
+    monkeypatch.setattr(ImageFont, "truetype", lambda *a, **k: loads.append(a) or real(*a, **k))
+    chart.Chart(1, 1).warm()
+    assert len(loads) == len(chart.FONT_SIZES)
+    c = chart.Chart(10, 10)
+    assert c.font(13) is chart.Chart(1, 1).font(13) and len(loads) == len(chart.FONT_SIZES)
+    other = []
+    t = threading.Thread(target=lambda: other.append(chart.Chart(1, 1).font(13)))
+    t.start()
+    t.join()
+    assert other[0] is not c.font(13) and len(loads) == len(chart.FONT_SIZES) + 1
