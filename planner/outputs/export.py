@@ -46,18 +46,15 @@ def trajectory_csv(robot, traj) -> str:
 
 def write_trajectory_csv(f, robot, traj) -> None:
     """:func:`trajectory_csv`'s text written to the text file ``f`` a block at a time."""
-    for text in csv_blocks(robot, traj):
-        f.write(text)
+    f.writelines(csv_blocks(robot, traj))
 
 
 def csv_blocks(robot, traj):
     """The trajectory CSV's header line, then its rows :data:`CSV_BLOCK` samples at a time: each
     block's forward kinematics, quaternions and text computed for it alone (the same numbers as
     one call over every sample: each sample's own arithmetic; tested)."""
-    yield ",".join(CSV_HEADER) + "\n"
     speed = tcp_speeds(robot, traj) * 1000.0
-    for b0 in range(0, len(traj.t), CSV_BLOCK):
-        yield csv_rows(_csv_numbers(robot, traj, speed, b0, b0 + CSV_BLOCK))
+    return _csv_text(len(traj.t), lambda b0: _csv_numbers(robot, traj, speed, b0, b0 + CSV_BLOCK))
 
 
 def csv_array(robot, traj) -> np.ndarray:
@@ -73,11 +70,17 @@ def csv_array(robot, traj) -> np.ndarray:
 
 
 def write_csv_array(f, data: np.ndarray) -> None:
-    """The trajectory CSV of :func:`csv_array`'s ``data`` written to the text file ``f``: the
-    header, then the rows :data:`CSV_BLOCK` at a time (:func:`write_trajectory_csv`'s text)."""
-    f.write(",".join(CSV_HEADER) + "\n")
-    for b0 in range(0, len(data), CSV_BLOCK):
-        f.write(csv_rows(data[b0:b0 + CSV_BLOCK]))
+    """The trajectory CSV of :func:`csv_array`'s ``data`` written to the text file ``f``
+    (:func:`write_trajectory_csv`'s text)."""
+    f.writelines(_csv_text(len(data), lambda b0: data[b0:b0 + CSV_BLOCK]))
+
+
+def _csv_text(M: int, block):
+    """The CSV's header line, then the text of ``block(b0)``, the numbers of rows ``b0`` ..
+    ``b0 + CSV_BLOCK - 1`` of ``M``, a block at a time."""
+    yield ",".join(CSV_HEADER) + "\n"
+    for b0 in range(0, M, CSV_BLOCK):
+        yield csv_rows(block(b0))
 
 
 def _csv_numbers(robot, traj, speed: np.ndarray, b0: int, b1: int) -> np.ndarray:

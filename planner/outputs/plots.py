@@ -153,21 +153,22 @@ def draw_joints(d: dict, path, canvas=None) -> list:
     p2 = c.panel(b2, xlim, (qd.min(), qd.max()), xlabels=False, ylabel="joint velocity (deg/s)", marks=tw)
     p3 = c.panel(b3, xlim, (speed.min(), speed.max()), xlabels=True, ylabel="TCP speed (mm/s)",
                  xlabel="time (s)", marks=tw)
-    for j in range(len(names)):
-        c.line(p1, t, q[:, j], TAB10[j % 10], 1.8)
-        c.line(p2, t, qd[:, j], TAB10[j % 10], 1.6)
-    c.line(p3, t, v, (38, 38, 38), 1.7)
-    red = TAB10[3]
+    # (colour, width px, line style, marker) of the joints' angles, the TCP speed, the feeds: lines and legends
+    joint_looks = [(TAB10[j % 10], 1.8, "-", 0.0) for j in range(len(names))]
+    speed_look, feed_look = ((38, 38, 38), 1.7, "-", 0.0), (TAB10[3], 1.6, "--", 0.0)
+    for j, look in enumerate(joint_looks):
+        c.line(p1, t, q[:, j], *look)
+        c.line(p2, t, qd[:, j], look[0], 1.6)
+    c.line(p3, t, v, *speed_look)
     for f, t0, t1 in feeds:         # every linear move's feed over its duration
-        c.line(p3, np.array([t0, t1]), np.array([f, f]), red, 1.6, "--")
+        c.line(p3, np.array([t0, t1]), np.array([f, f]), *feed_look)
     if len(tw) <= 40:               # the moves' labels above the top panel
         X, _ = p1.px(tw, np.zeros(len(tw)))
         for k, x in enumerate(X):
             c.text(float(x), b1[1] - 2, str(d["labels"][k]), px=10, anchor="cb")
-    c.legend((b1[0] + b1[2]) / 2, b1[1] - 16, [(n, TAB10[j % 10], 1.8, "-", 0.0) for j, n in enumerate(names)],
-             anchor="cb")
-    c.legend(b3[2] - 6, b3[1] + 6, [("TCP speed", (38, 38, 38), 1.7, "-", 0.0)]
-             + ([("programmed feed (MOVL)", red, 1.6, "--", 0.0)] if feeds else []), anchor="rt", columns=1)
+    c.legend((b1[0] + b1[2]) / 2, b1[1] - 16, [(n, *look) for n, look in zip(names, joint_looks)], anchor="cb")
+    c.legend(b3[2] - 6, b3[1] + 6, [("TCP speed", *speed_look)] + ([("programmed feed (MOVL)", *feed_look)] if feeds else []),
+             anchor="rt", columns=1)
     c.text(JOINTS_SIZE[0] / 2, 12, d["title"], px=16, anchor="ct")
     c.save(path)
     return [p1, p2, p3]
