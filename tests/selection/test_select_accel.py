@@ -68,6 +68,7 @@ def test_pairwise_kernel_equals_numpy_and_scipy(kernels, metric):
     for B, Kb, Ka, Ba in [(9, 16, 11, 9), (9, 16, 11, 1), (3, 64, 64, 3), (2, 1, 300, 2), (1, 40, 1, 1)]:
         XB, XA = rng.uniform(-7, 7, (B, Kb, 6)), rng.uniform(-7, 7, (Ba, Ka, 6))
         XB[0, 0, 2] = np.nan
+        XA[-1, -1, 4] = np.nan             # (a NaN on either side propagates, in any coordinate)
         kernels(False)
         want = pairwise(XB, XA, metric)
         kernels(True)
@@ -75,10 +76,13 @@ def test_pairwise_kernel_equals_numpy_and_scipy(kernels, metric):
         out = np.full((B, Kb, Ka), 7.0)
         assert pairwise(XB, XA, metric, out) is out
         assert got.tobytes() == want.tobytes() and out.tobytes() == want.tobytes()
-        for k in range(B):                  # (cdist's chebyshev drops a NaN: its row is left out)
+        for k in range(B):                  # (cdist's chebyshev drops a NaN: its row and column are left out)
             r0 = 1 if k == 0 else 0
-            np.testing.assert_array_equal(got[k, r0:], cdist(XB[k, r0:], XA[k if Ba > 1 else 0], metric))
+            ka = XA[k if Ba > 1 else 0]
+            c1 = Ka - 1 if (Ba == 1 or k == B - 1) else Ka
+            np.testing.assert_array_equal(got[k, r0:, :c1], cdist(XB[k, r0:], ka[:c1], metric))
         assert np.isnan(got[0, 0]).all()
+        assert np.isnan(got[-1, :, -1]).all()
 
 
 @pytest.mark.parametrize("profile", ["uniform", "paper", "time", "singularity-averse", "all", "step"])
