@@ -35,6 +35,47 @@ SOLVABLE = [n for n in ROBOT_NAMES if solver_class(load(n)) is not None]
 SPHERICAL = [n for n in SOLVABLE if solver_class(load(n)) == "spherical"]
 
 
+def _numpy_trig_is_libm() -> bool:
+    """Whether numpy's inverse trigonometric functions give the C library's results here."""
+    import math
+    x = np.random.default_rng(0).uniform(-1.0, 1.0, 4096)
+    y = x[::-1].copy()
+    return (np.arctan2(y, x).tolist() == [math.atan2(a, b) for a, b in zip(y, x)]
+            and np.arccos(x).tolist() == [math.acos(a) for a in x] and np.arcsin(x).tolist() == [math.asin(a) for a in x])
+
+
+#: numpy 2 computes arctan2, arccos and arcsin of contiguous float64 arrays with its own SIMD
+#: code on x86-64 CPUs with AVX-512 (its SVML-derived loops), which differs from the C library's
+#: by an ulp or so in 8-10% of the values (measured on the project's AMD EPYC box, numpy 2.4.6);
+#: elsewhere they are libm's. The compiled IK calls libm: its angles equal the numpy solver's
+#: bit for bit where this is True, and to IK_KERNEL_ATOL rad otherwise (measured: at most
+#: 1.8e-15 on every spherical library robot; every other field of the answer the same bytes).
+NUMPY_TRIG_IS_LIBM = _numpy_trig_is_libm()
+IK_KERNEL_ATOL = 1e-14
+
+
+def same_angles(a, b, atol: float = IK_KERNEL_ATOL) -> bool:
+    """Joint angles of the compiled and the numpy IK (or what follows from them): the same
+    bytes where numpy's trigonometry is libm's (NUMPY_TRIG_IS_LIBM), else the same dtype, shape
+    and NaNs and within ``atol``."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype != b.dtype or a.shape != b.shape:
+        return False
+    if NUMPY_TRIG_IS_LIBM:
+        return a.tobytes() == b.tobytes()
+    nan = np.isnan(a)
+    return bool(np.array_equal(nan, np.isnan(b)) and np.all(np.abs(a[~nan] - b[~nan]) <= atol))
+
+
+def without_kernel(monkeypatch, name: str) -> None:
+    """The compiled kernel ``name`` off (its numpy path runs) while the others follow the
+    switch: for holding a whole plan bit for bit to the numpy plan where the IK's angles
+    are not (NUMPY_TRIG_IS_LIBM)."""
+    from kinematics import accel
+    real = accel.kernel
+    monkeypatch.setattr(accel, "kernel", lambda n: None if n == name else real(n))
+
+
 @pytest.fixture
 def kernels():
     """``switch(on)``: the compiled kernels (kinematics.accel) on or off for this test, as it

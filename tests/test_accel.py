@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import NUMPY_TRIG_IS_LIBM, ROOT, same_angles, without_kernel
 from kinematics import accel
 
 PY = sys.executable
@@ -87,10 +87,13 @@ def test_serve_refuses_a_malformed_setting(tmp_path):
 
 
 @pytest.mark.parametrize("job", ["paper", "grid"])
-def test_plans_with_the_kernels_equal_the_numpy_plans(kernels, job, tmp_path):
+def test_plans_with_the_kernels_equal_the_numpy_plans(kernels, job, tmp_path, monkeypatch):
     """The paper job and a 600-waypoint grid job planned with the kernels off and on: the same
     selection and samples bit for bit, the same files byte for byte (plan.json but its stages'
-    wall times)."""
+    wall times). Where numpy's trigonometry is not libm's (conftest.NUMPY_TRIG_IS_LIBM), the
+    compiled IK's angles are a few ulp off numpy's: the plan with every kernel then has the same
+    selected candidates and program text and its numbers within a tolerance, and the plan with
+    every kernel but the IK is held bit for bit."""
     from bench_timing import grid_job
 
     from planner.job import load_job, parse_job
@@ -101,6 +104,16 @@ def test_plans_with_the_kernels_equal_the_numpy_plans(kernels, job, tmp_path):
     a = plan(j)
     kernels(True)
     b = plan(j)
+    if not NUMPY_TRIG_IS_LIBM:
+        sa, sb = a.selection.selection, b.selection.selection
+        np.testing.assert_array_equal(sa.index, sb.index)
+        assert same_angles(sa.q, sb.q) and sa.cost == pytest.approx(sb.cost, rel=1e-12)
+        assert a.trajectory.t.tobytes() == b.trajectory.t.tobytes()
+        for f in ("q", "qd", "qdd"):
+            np.testing.assert_allclose(getattr(b.trajectory, f), getattr(a.trajectory, f), rtol=0, atol=1e-10)
+        assert a.program_files == b.program_files
+        without_kernel(monkeypatch, "spherical_ik")
+        b = plan(j)
     sa, sb = a.selection.selection, b.selection.selection
     assert sa.cost == sb.cost and sa.breakdown == sb.breakdown
     np.testing.assert_array_equal(sa.index, sb.index)

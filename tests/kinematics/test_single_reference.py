@@ -49,8 +49,8 @@ def assert_identical(new, old):
     assert new.status_name() == old.status_name()
 
 
-def assert_same_variants(new, old):
-    assert same_array(new.q, old.q) and same_array(new.branch, old.branch)
+def assert_same_variants(new, old, same_q=same_array):
+    assert same_q(new.q, old.q) and same_array(new.branch, old.branch)
     for m in ("sin_theta5", "shoulder_m", "elbow", "label_index"):
         assert same_array(getattr(new, m), getattr(old, m)), m
     assert new.labels == old.labels and len(new) == len(old)

@@ -11,7 +11,7 @@ import pytest
 
 import _single_reference as ref
 import kinematics
-from conftest import SPHERICAL, load
+from conftest import SPHERICAL, load, same_angles
 from kinematics.errors import KinematicsError
 from kinematics.solvers.spherical import CHUNK
 from test_single_reference import (MEASURES, assert_identical, assert_same_variants, bad_poses, bumped_joints, cases,
@@ -22,9 +22,11 @@ FIELDS = ("q", "valid", "within_limits", "status", "reach_excess_m", "inner_defi
 
 
 def assert_batches_identical(a, b):
+    """Every field the same bytes; the angles too where numpy's trigonometry is libm's, else
+    within conftest.IK_KERNEL_ATOL (conftest.NUMPY_TRIG_IS_LIBM)."""
     assert a.shape == b.shape
     for f in FIELDS:
-        assert same_array(getattr(a, f), getattr(b, f)), f
+        assert (same_angles if f == "q" else same_array)(getattr(a, f), getattr(b, f)), f
     assert [a.reason(i) for i in np.ndindex(a.shape)] == [b.reason(i) for i in np.ndindex(b.shape)]
 
 
@@ -42,7 +44,8 @@ def test_batched_solver_compiled_equals_numpy(kernels, name, tool):
         got = kinematics.ik(robot, T, q_ref=q_ref, check=True)
         assert_batches_identical(got, want)
         for i in range(0, len(T), 17):
-            assert_same_variants(kinematics.variants(robot, got, (i,)), kinematics.variants(robot, want, (i,)))
+            new, old = kinematics.variants(robot, got, (i,)), kinematics.variants(robot, want, (i,))
+            assert_same_variants(new, old, same_angles)
     kernels(False)
     want = kinematics.ik(robot, T.reshape(-1, 2, 4, 4)[:, ::-1] if len(T) % 2 == 0 else T[None])
     kernels(True)

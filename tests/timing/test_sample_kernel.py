@@ -15,7 +15,7 @@ from planner.job import load_job, parse_job
 from planner.pipeline import plan
 from planner.timing.trajectory import PhaseSegment, PhaseStack
 
-from conftest import ROOT
+from conftest import NUMPY_TRIG_IS_LIBM, ROOT, without_kernel
 
 
 
@@ -60,11 +60,13 @@ def test_compiled_sampler_equals_numpy(kernels, job):
             assert w.tobytes() == g.tobytes() == o.tobytes()
 
 
-def test_plans_sample_the_same_with_the_kernels(kernels):
+def test_plans_sample_the_same_with_the_kernels(kernels, monkeypatch):
     j = parse_job(grid_job(400))
     kernels(False)
     a = plan(j).trajectory
     kernels(True)
+    if not NUMPY_TRIG_IS_LIBM:      # the IK's angles would be a few ulp off (tests/kinematics/test_spherical_kernel.py)
+        without_kernel(monkeypatch, "spherical_ik")
     b = plan(j).trajectory
     for f in ("t", "q", "qd", "qdd", "jerk"):
         assert getattr(a, f).tobytes() == getattr(b, f).tobytes(), f
