@@ -19,7 +19,14 @@ numpy fallback. What decided the technology (measured on the project's 2-core bo
 
 The policy, therefore: the kernels are an extra (``pip install 'sixr-planner[fast]'``), off
 unless asked for, and every kernel has the numpy path it replaces beside it, the same result
-bit for bit (tested on random inputs, ties included):
+bit for bit (tested on random inputs, ties included), with one exception: where numpy computes
+``arctan2``, ``arccos`` and ``arcsin`` with its own SIMD code instead of the C library's (numpy
+2 on x86-64 CPUs with AVX-512: its SVML-derived loops, an ulp off libm's in 8-10% of the
+values), the compiled IK, which calls libm, gives angles within a few ulp of the numpy
+solver's (at most 1.8e-15 rad measured on every spherical library robot; every other field the
+same bytes; the tests' ``NUMPY_TRIG_IS_LIBM`` and ``IK_KERNEL_ATOL``), and a plan what follows
+from them: the same selected candidates and program text on the tests' jobs, its samples within
+1e-12:
 
 * ``SIXR_ACCEL=1`` in the environment: on in any process (a missing numba is then an error
   at the first use, naming the extra); ``SIXR_ACCEL=0``: off, the service's workers too.
@@ -37,7 +44,9 @@ The kernels (each beside the numpy or plain-float path it replaces, which stays 
   on threads: it releases the GIL) and one pose, with the FK guard for ``check=True``;
 * ``variants``: one pose's 2 pi equivalents (:mod:`kinematics._variants_jit`);
 * ``sample``: the ptp time law's sampler (:mod:`planner.timing._sample_jit`, registered by
-  :mod:`planner.timing.trajectory` with :func:`register`: the planner's own kernel).
+  :mod:`planner.timing.trajectory` with :func:`register`: the planner's own kernel);
+* ``verify``: the verifier's sample checks and constant-jerk extremes
+  (:mod:`planner.timing._verify_jit`, registered by :mod:`planner.timing.verify`).
 
 Measured, same runs, alternating (``experiments/bench_kinematics.py``, ``bench_select.py``):
 one pose's ``ik`` 30.6 -> 8.3 us; the ``/v1/ik`` computation (``ik(T, check=True)`` and
@@ -52,7 +61,8 @@ after an install compiles the kernels, ~13 s, into numba's cache.
 Why here: the kernels serve the kinematics (IK) and the planner (the DP), so the switch lives in
 the lower package. DESIGN.md keeps ``kinematics/`` free of global state; this switch is the one
 exception, on purpose: it is process-wide (a service worker turns it on once), and it changes no
-result, only which code computes it (every kernel is held to its numpy path bit for bit).
+result, only which code computes it (every kernel is held to its numpy path bit for bit, the
+IK's angles to a few ulp where numpy's trigonometry is not libm's, above).
 
 Kernels are compiled with ``cache=True`` (numba's own on-disk cache, beside the module or in
 the user's cache directory when that is not writable), ``nogil=True`` and IEEE arithmetic (no

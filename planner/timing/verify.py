@@ -27,7 +27,9 @@ the smooth law's moves in one re-sampling and one inverse-dynamics call). They c
 numbers as the move-by-move loop (:func:`_check_move`), which runs only when they find a
 violation, or a straight-line deviation within a relative 1e-6 of its tolerance (its sums are
 rounded in another order there): the loop then raises the first violation with its message, as
-before.
+before. With the compiled kernels on (:mod:`kinematics.accel`), the sample checks and the
+extremes run compiled (:mod:`._verify_jit`: the same answers and margins, tested). A NaN fails
+every check it reaches, in every path (a NaN time, sample, ratio or extreme).
 """
 
 from __future__ import annotations
@@ -35,6 +37,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from kinematics import accel
 
 from ..errors import PlanningError
 from .limits import limit_arrays, move_limits
@@ -92,8 +96,8 @@ def verify(robot, traj: Trajectory, q_path: np.ndarray, fj, pl, *, torque=None, 
     t = traj.t
     lines = lines or {}
     step = np.diff(t)
-    if t[0] != 0.0 or np.any(step <= 0.0):
-        k = int(np.argmax(step <= 0.0)) if t[0] == 0.0 else 0
+    if t[0] != 0.0 or not np.all(step > 0.0):       # (a NaN time fails)
+        k = int(np.argmax(~(step > 0.0))) if t[0] == 0.0 else 0
         raise TrajectoryViolation(f"time: not strictly increasing from 0 (sample {k}: t = {t[k]:.9g} s)")
     off = np.abs(step[:-1] - traj.dt) > GRID_TOL_S
     if off.any() or (len(step) and step[-1] > traj.dt + GRID_TOL_S):
@@ -182,7 +186,6 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     near a tolerance that the two compute in a different order (the loop then finds the first
     violation and raises it, with its message)."""
     W = len(traj.segments)
-    t = traj.t
     pl = np.asarray(pl)
     by_fj: dict = {}
     lims = []
@@ -195,25 +198,8 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     m_lo = np.minimum(bounds[:-1], near_lo[:-1])
     m_hi = np.maximum(bounds[1:], near_hi[1:])
     used = {"vel": 0.0, "acc": 0.0, "jerk": 0.0}
-    checks = [(traj.qd, "vel"), (traj.qdd, "acc")] + ([(traj.jerk, "jerk")] if traj.jerk is not None else [])
-    # in chunks of samples, so that the gathered (m, 6) temporaries (and the sample indices
-    # themselves) stay a few MB on any plan (the running maximum of the ratios is the maximum
-    # over all: the same number)
-    for ii, mm in _range_chunks(m_lo, m_hi, CHECK_CHUNK):
-        for arr, key in checks:
-            vals = np.abs(arr[ii])
-            Lm = L[key][mm]
-            bad = vals > Lm * (1 + LIMIT_REL_TOL) + 1e-12
-            if key == "jerk":
-                tm = t[ii]
-                bad &= ((tm > starts[mm] + 1e-12) & (tm < starts[mm + 1] - 1e-12))[:, None]
-            if bad.any():
-                return None
-            if vals.size:
-                used[key] = max(used[key], float((vals / Lm).max()))
-        qs = traj.q[ii]
-        if ((qs < lo) | (qs > hi)).any():
-            return None
+    if not _samples_pass(traj, m_lo, m_hi, starts, L, lo, hi, used):
+        return None
     # between samples: the constant-jerk segments' analytic extremes all at once, the others one by one
     segs = traj.segments
     with_jerk = traj.jerk is not None
@@ -223,12 +209,9 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     # in chunks of segments: the extremes' (S, 6, 3P + 1) temporaries stay a few MB
     for c0 in range(0, len(phase), EXTREMA_CHUNK):
         part = phase[c0:c0 + EXTREMA_CHUNK]
-        qmin, qmax, vmax, amax, jmax = PhaseStack([segs[i] for i in part]).extrema()
-        if np.any(qmin < low) or np.any(qmax > up):
+        if not _extrema_pass(PhaseStack([segs[i] for i in part]), low, up, L["vel"][part], L["acc"][part],
+                             L["jerk"][part] if with_jerk else None):
             return None
-        for val, key in ((vmax, "vel"), (amax, "acc")) + (((jmax, "jerk"),) if with_jerk else ()):
-            if np.any(val > L[key][part] * (1 + LIMIT_REL_TOL) + 1e-12):
-                return None
     in_phase = set(phase)
     smooth = [i for i in range(W) if i not in in_phase and isinstance(segs[i], SmoothSegment)]
     if smooth and not _smooth_between_batched(robot, traj, smooth, lims, torque, used, fines):
@@ -266,6 +249,81 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
                     return None
     pending = [(i, lines[i], slice(m_lo[i], m_hi[i]), starts[i], fines.get(i)) for i in range(W) if i in lines]
     return used, pending
+
+
+def _samples_pass(traj, m_lo, m_hi, starts, L, lo, hi, used) -> bool:
+    """The sample checks of every move i: its samples ``m_lo[i]:m_hi[i]`` against its limits
+    ``L[key][i]`` (velocity, acceleration, and the jerk inside the move only), and their
+    positions against ``lo``, ``hi``. False at the first failure (a NaN fails); else True, with
+    ``used`` raised to the largest ``|x| / L`` of each (the loop's margins). Compiled
+    (:mod:`._verify_jit`) when the kernels are on: the same answer and margins."""
+    kernels = accel.kernel("verify")
+    if kernels is not None:
+        has_jerk = traj.jerk is not None
+        got = np.array([used["vel"], used["acc"], used["jerk"]])
+        if kernels[0](traj.qd, traj.qdd, traj.jerk if has_jerk else np.zeros((0, traj.q.shape[1])), traj.q, traj.t,
+                      m_lo.astype(np.intp), m_hi.astype(np.intp), starts, L["vel"], L["acc"], L["jerk"], has_jerk,
+                      lo, hi, 1.0 + LIMIT_REL_TOL, got):
+            return False
+        used.update(vel=float(got[0]), acc=float(got[1]), jerk=float(got[2]))
+        return True
+    t = traj.t
+    checks = [(traj.qd, "vel"), (traj.qdd, "acc")] + ([(traj.jerk, "jerk")] if traj.jerk is not None else [])
+    # in chunks of samples, so that the gathered (m, 6) temporaries (and the sample indices
+    # themselves) stay a few MB on any plan (the running maximum of the ratios is the maximum
+    # over all: the same number)
+    for ii, mm in _range_chunks(m_lo, m_hi, CHECK_CHUNK):
+        for arr, key in checks:
+            vals = np.abs(arr[ii])
+            Lm = L[key][mm]
+            bad = ~(vals <= Lm * (1 + LIMIT_REL_TOL) + 1e-12)        # (a NaN fails)
+            if key == "jerk":
+                tm = t[ii]
+                bad &= ((tm > starts[mm] + 1e-12) & (tm < starts[mm + 1] - 1e-12))[:, None]
+            if bad.any():
+                return False
+            if vals.size:
+                r = float((vals / Lm).max())
+                if r != r:          # a NaN ratio (a NaN jerk on a boundary, inf / inf) fails too
+                    return False
+                used[key] = max(used[key], r)
+        qs = traj.q[ii]
+        if not ((qs >= lo) & (qs <= hi)).all():
+            return False
+    return True
+
+
+def _extrema_pass(stack, low, up, Lv, La, Lj) -> bool:
+    """The analytic extremes of a :class:`PhaseStack`'s segments s (:meth:`PhaseStack.extrema`)
+    within ``[low, up]`` and the limits ``Lv[s]``, ``La[s]`` and, unless None, ``Lj[s]``; a NaN
+    extreme fails (a NaN phase position is passed over, as ``np.nanmin`` does). Compiled when
+    the kernels are on: the same answer."""
+    kernels = accel.kernel("verify")
+    if kernels is not None:
+        return not kernels[1](stack.t, stack.j, stack.a, stack.v, stack.p, low, up, Lv, La,
+                              Lv if Lj is None else Lj, Lj is not None, 1.0 + LIMIT_REL_TOL)
+    qmin, qmax, vmax, amax, jmax = stack.extrema()
+    if not ((qmin >= low) & (qmax <= up)).all():
+        return False
+    return all(((val <= lim * (1 + LIMIT_REL_TOL) + 1e-12).all()
+               for val, lim in ((vmax, Lv), (amax, La)) + (((jmax, Lj),) if Lj is not None else ())))
+
+
+def _kernels(numba):
+    """The compiled sample and extrema checks (:mod:`._verify_jit`): ``(sample_checks, extrema_checks)``."""
+    from ._verify_jit import extrema_checks, sample_checks
+    return sample_checks, extrema_checks
+
+
+def _warm_kernels(kernels) -> None:
+    one, two, three = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1))
+    kernels[0](two, two, two, two, one, np.zeros(1, np.intp), np.zeros(1, np.intp), np.zeros(2), two, two, two, False,
+               one, one, 1.0, np.zeros(3))
+    kernels[1](three, three, np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), one, one, two, two, two,
+               False, 1.0)
+
+
+accel.register("verify", _kernels, _warm_kernels)
 
 
 def _smooth_between_batched(robot, traj, moves, lims, torque, used, fines) -> bool:
@@ -324,7 +382,7 @@ def _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts
         checks.append(("jerk", traj.jerk, lim.jerk, "deg/s^3", "jerk"))
     for check, arr, L, unit, key in checks:
         vals = np.abs(arr[m])
-        bad = vals > L * (1 + LIMIT_REL_TOL) + 1e-12
+        bad = ~(vals <= L * (1 + LIMIT_REL_TOL) + 1e-12)        # (a NaN fails)
         if key == "jerk":   # the jerk of a sample on a boundary is the next phase's: check inside only
             inner = (t[m] > starts[i] + 1e-12) & (t[m] < starts[i + 1] - 1e-12)
             bad &= inner[:, None]
@@ -334,7 +392,7 @@ def _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts
         if vals.size:
             used[key] = max(used[key], float((vals / L).max()))
     qs = traj.q[m]
-    out = (qs < lo) | (qs > hi)
+    out = ~((qs >= lo) & (qs <= hi))
     if out.any():
         k, j = np.argwhere(out)[0]
         raise TrajectoryViolation(f"position at a sample: {robot.joint_names[j]} {math.degrees(qs[k, j]):.6g} deg at "
