@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import kinematics
-from conftest import SOLVABLE, SPHERICAL, load
+from conftest import NUMPY_TRIG_IS_LIBM, SOLVABLE, SPHERICAL, load, same_angles
 from kinematics.fk import fk_check, fk_check_single
 from kinematics.solvers import solver_for
 from kinematics.solvers.spherical import SPHERICAL as SPHERICAL_SOLVER
@@ -62,8 +62,9 @@ def poses(robot, n, seed):
 
 
 def assert_same(a, b, i=0):
-    """Two IKSolutions of one pose (``b`` batched, pose ``i``): every array equal as floats."""
-    assert np.array_equal(a.q, b.q[i], equal_nan=True)
+    """Two IKSolutions of one pose (``b`` batched, pose ``i``): every array equal as floats (the
+    angles to conftest.IK_KERNEL_ATOL where numpy's trigonometry is not libm's)."""
+    assert same_angles(a.q, b.q[i])
     assert np.array_equal(a.valid, b.valid[i]) and np.array_equal(a.within_limits, b.within_limits[i])
     assert int(a.status) == int(b.status[i])
     assert float(a.reach_excess_m) == float(b.reach_excess_m[i])
@@ -75,13 +76,18 @@ def assert_same(a, b, i=0):
 
 def test_math_gives_numpys_floats():
     """The premise of the batched twin: math's atan2, acos, sqrt, cos, sin return numpy's
-    float64 results (both call the C library on this build; a SIMD build could differ, and the
-    twin's test below would then say so)."""
+    float64 results where both call the C library. numpy's own SIMD atan2 and acos (x86-64 with
+    AVX-512, conftest.NUMPY_TRIG_IS_LIBM) differ by an ulp at most: the twin's angles are then
+    held to conftest.IK_KERNEL_ATOL (same_angles), everything else still float for float."""
     rng = np.random.default_rng(0)
     y, x = rng.normal(size=20000), rng.normal(size=20000)
     c = rng.uniform(-1, 1, 20000)
-    assert np.array_equal(np.arctan2(y, x), [math.atan2(a, b) for a, b in zip(y.tolist(), x.tolist())])
-    assert np.array_equal(np.arccos(c), [math.acos(v) for v in c.tolist()])
+    for got, want in ((np.arctan2(y, x), [math.atan2(a, b) for a, b in zip(y.tolist(), x.tolist())]),
+                      (np.arccos(c), [math.acos(v) for v in c.tolist()])):
+        if NUMPY_TRIG_IS_LIBM:
+            assert np.array_equal(got, want)
+        else:
+            assert np.all(np.abs(got - want) <= np.spacing(np.abs(got)))
     assert np.array_equal(np.sqrt(np.abs(y)), [math.sqrt(abs(v)) for v in y.tolist()])
     assert np.array_equal(np.cos(4 * c), [math.cos(4 * v) for v in c.tolist()])
     assert np.array_equal(np.sin(4 * c), [math.sin(4 * v) for v in c.tolist()])
@@ -160,7 +166,7 @@ def test_variants_of_one_pose_are_the_batched_variants(name):
         s1 = kinematics.ik(chain, T, q_ref=ref, check=True)
         sb = kinematics.ik(chain, T[None], q_ref=ref, check=True)
         v1, vb = kinematics.variants(chain, s1), kinematics.variants(chain, sb, 0)
-        assert np.array_equal(v1.q, vb.q) and np.array_equal(v1.branch, vb.branch)
+        assert same_angles(v1.q, vb.q) and np.array_equal(v1.branch, vb.branch)
         for m in ("sin_theta5", "shoulder_m", "elbow", "label_index"):
             assert np.array_equal(getattr(v1, m), getattr(vb, m), equal_nan=True), m
         assert v1.labels == vb.labels

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import kinematics
+from conftest import NUMPY_TRIG_IS_LIBM
 from kinematics.transforms import quat_to_matrix
 from planner.job import load_job
 from planner.pipeline import run_selection, time_selection
@@ -423,11 +424,35 @@ def test_bad_start_times_and_lines_are_refused(paper, tmp_path):
 PAPER_LOG_SHA256 = "c035d3ef7f471c5bc8c101932db010ff35cc8d6ef472b9ee3bdb1b94dd76093c"
 
 
+#: numpy's dispatch targets with its own SIMD arctan2 and arccos (x86-64 AVX-512, numpy 1.x and
+#: 2.x names), whose floats are an ulp off the C library's: the recorded log is the plan with
+#: libm's (conftest.NUMPY_TRIG_IS_LIBM), so on such a CPU it is written with them turned off
+NUMPY_SIMD_TRIG = "X86_V4 AVX512_ICL AVX512_SPR AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL"
+
+_WRITE_PAPER_LOG = """
+import dataclasses, hashlib, math, sys
+import numpy as np
+from planner.job import load_job
+from planner.outputs.files import write_outputs
+from planner.pipeline import plan
+x = np.random.default_rng(0).uniform(-1.0, 1.0, 4096)
+print("libm" if np.arccos(x).tolist() == [math.acos(a) for a in x] else "simd")
+p = dataclasses.replace(plan(load_job("experiments/jobs/paper_box.toml")), created_ns=int(sys.argv[2]))
+write_outputs(p, sys.argv[1], png=False, csv=False)
+"""
+
+
 def test_the_paper_jobs_log_is_byte_for_byte_the_recorded_one(tmp_path):
-    from planner.outputs.files import write_outputs
-    from planner.pipeline import plan
-    p = dataclasses.replace(plan(load_job("experiments/jobs/paper_box.toml")), created_ns=START_NS)
-    write_outputs(p, tmp_path / "out", png=False, csv=False)
+    """The log as recorded, written in a process whose numpy computes with libm's trigonometry
+    (this one, or a child with numpy's SIMD arctan2 and arccos turned off where this CPU has them)."""
+    env = dict(os.environ)
+    if not NUMPY_TRIG_IS_LIBM:
+        env["NPY_DISABLE_CPU_FEATURES"] = NUMPY_SIMD_TRIG
+    res = subprocess.run([sys.executable, "-c", _WRITE_PAPER_LOG, str(tmp_path / "out"), str(START_NS)], cwd=ROOT,
+                         env=env, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    if res.stdout.split()[0] != "libm":
+        pytest.skip("numpy's SIMD trigonometry could not be turned off (NPY_DISABLE_CPU_FEATURES) on this CPU")
     data = (tmp_path / "out" / "trajectory.mcap").read_bytes()
     assert hashlib.sha256(data).hexdigest() == PAPER_LOG_SHA256, len(data)
 
