@@ -219,25 +219,39 @@ def _minplus(numba):
     row ``j``: ``v_i = E[k, j, i] + acc[i]``, ``arg[k, j]`` the first ``i`` of the minimum
     (``np.argmin``'s: the first NaN when there is one), ``accs[k, j] = v_arg`` (plus
     ``nodes[k, j]`` when ``has_nodes``); ``acc`` is then ``accs[k]``. The same additions as
-    ``Ek += acc`` and ``out += nk`` of the numpy loop, so the same bits. ``acc`` is not written."""
+    ``Ek += acc`` and ``out += nk`` of the numpy loop, so the same bits. ``acc`` is not written.
+
+    Each row's sums are written to a scratch row first, with a NaN noted as they are (a loop
+    LLVM vectorises), then searched: 0.30-0.48x the time of the search fused with the sums
+    (10,000 rungs of 8 x 8 and 16 x 16, 1,000 of 64 x 64, random costs, same run; the same bits,
+    NaN rows included)."""
+
+    import numpy as np
 
     @numba.njit(cache=True, nogil=True)
     def minplus(E, acc, nodes, has_nodes, arg, accs):   # pragma: no cover - runs compiled
         n, kb, ka = E.shape
+        row = np.empty(ka)
         for k in range(n):
+            prev = acc if k == 0 else accs[k - 1]
             for j in range(kb):
-                best = E[k, j, 0] + (acc[0] if k == 0 else accs[k - 1, 0])
+                e = E[k, j]
+                nan = False
+                for i in range(ka):         # the sums (vectorised), a NaN noted without a branch per entry
+                    v = e[i] + prev[i]
+                    row[i] = v
+                    nan |= v != v
                 bi = 0
-                if best == best:
+                if nan:                     # np.argmin: the first NaN
+                    while row[bi] == row[bi]:
+                        bi += 1
+                else:                       # the first minimum
+                    best = row[0]
                     for i in range(1, ka):
-                        v = E[k, j, i] + (acc[i] if k == 0 else accs[k - 1, i])
-                        if v < best:
-                            best = v
+                        if row[i] < best:
+                            best = row[i]
                             bi = i
-                        elif v != v:
-                            best = v
-                            bi = i
-                            break
+                best = row[bi]
                 arg[k, j] = bi
                 if has_nodes:
                     best = best + nodes[k, j]
