@@ -220,13 +220,27 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
 
     def v1(T1):
         kinematics.variants(robot, kinematics.ik(robot, T1, check=True))
+
+    from kinematics.solvers import spherical
+
+    def forced(workers):
+        """The batch by the compiled solver whatever its size (spherical.COMPILED_MAX_POSES)."""
+        def run():
+            keep, spherical.COMPILED_MAX_POSES = spherical.COMPILED_MAX_POSES, 1 << 62
+            try:
+                kinematics.ik(robot, T, workers=workers)
+            finally:
+                spherical.COMPILED_MAX_POSES = keep
+        return run
     cases = (("single-pose ik(T)", per_pose(lambda T1: kinematics.ik(robot, T1), m), m * len(Ts), time.perf_counter),
              ("/v1/ik computation: ik(T, check) + variants", per_pose(v1, max(1, m // 10)), max(1, m // 10) * len(Ts),
               time.perf_counter),
              (f"batched ik, {n} poses, one thread", lambda: kinematics.ik(robot, T), n, time.perf_counter),
              (f"batched ik, {n} poses, workers=2 (wall)", lambda: kinematics.ik(robot, T, workers=2), n,
               time.perf_counter),
-             (f"batched ik, {n} poses, CPU time", lambda: kinematics.ik(robot, T), n, time.process_time))
+             (f"batched ik, {n} poses, CPU time", lambda: kinematics.ik(robot, T), n, time.process_time),
+             ("the same, one thread, compiled forced", forced(1), n, time.perf_counter),
+             ("the same, workers=2, compiled forced", forced(2), n, time.perf_counter))
     best = {}
     for _ in range(2):                      # alternating: kernels off, on, off, on
         for on in (False, True):
@@ -248,6 +262,9 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
         t0, t1 = best[what, False], best[what, True]
         print(f"{what:>44} {t0 * 1e6:>10.3f} {t1 * 1e6:>11.3f} {t1 / t0:>13.2f}x")
     print(f"batched answers (ik check=True, {n} poses) the same bytes with and without the kernels: {same}")
+    print(f"numpy's arctan2/arccos are libm's here: {accel.numpy_trig_is_libm()} (where not, numpy's SIMD code solves "
+          f"batches of {spherical.COMPILED_MAX_POSES} poses or more with the kernels on; 'compiled forced' times the "
+          f"kernel there)")
 
 
 #: The single-pose rows (--single): key, what the row times.

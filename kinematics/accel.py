@@ -22,11 +22,14 @@ unless asked for, and every kernel has the numpy path it replaces beside it, the
 bit for bit (tested on random inputs, ties included), with one exception: where numpy computes
 ``arctan2``, ``arccos`` and ``arcsin`` with its own SIMD code instead of the C library's (numpy
 2 on x86-64 CPUs with AVX-512: its SVML-derived loops, an ulp off libm's in 8-10% of the
-values), the compiled IK, which calls libm, gives angles within a few ulp of the numpy
-solver's (at most 1.8e-15 rad measured on every spherical library robot; every other field the
-same bytes; the tests' ``NUMPY_TRIG_IS_LIBM`` and ``IK_KERNEL_ATOL``), and a plan what follows
-from them: the same selected candidates and program text on the tests' jobs, its samples within
-1e-12:
+values, :func:`numpy_trig_is_libm`), the compiled IK, which calls libm, gives angles within a
+few ulp of the numpy solver's (at most 1.8e-15 rad measured on every spherical library robot;
+every other field the same bytes; the tests' ``NUMPY_TRIG_IS_LIBM`` and ``IK_KERNEL_ATOL``),
+and a plan what follows from them: the same selected candidates and program text on the tests'
+jobs, its samples within 1e-12. There numpy's SIMD loops are also 3-4x faster than the kernel
+over a batch, so batches of ``kinematics.solvers.spherical.COMPILED_MAX_POSES`` poses or more
+stay on numpy (its figures) and give numpy's angles exactly; single poses and small batches,
+where numpy's per-call cost dominates, are the kernel's:
 
 * ``SIXR_ACCEL=1`` in the environment: on in any process (a missing numba is then an error
   at the first use, naming the extra); ``SIXR_ACCEL=0``: off, the service's workers too.
@@ -70,6 +73,8 @@ the user's cache directory when that is not writable), ``nogil=True`` and IEEE a
 """
 
 from __future__ import annotations
+
+import functools
 
 import os
 import threading
@@ -187,6 +192,23 @@ def active() -> bool:
                 _state["on"] = bool(setting())
             on = _state["on"]
     return bool(on)
+
+
+@functools.lru_cache(maxsize=None)
+def numpy_trig_is_libm() -> bool:
+    """Whether numpy's ``arctan2``, ``arccos`` and ``arcsin`` of float64 arrays give the C
+    library's results in this process (probed once on 4,096 values). numpy 2 computes them with
+    its own SIMD code on x86-64 CPUs with AVX-512 (its SVML-derived loops): an ulp off libm's in
+    8-10% of the values, and 3-4x faster than libm over a batch (a compiled kernel calls libm).
+    ``NPY_DISABLE_CPU_FEATURES`` can turn those loops off (numpy's dispatch)."""
+    import math
+
+    import numpy as np
+    x = np.random.default_rng(0).uniform(-1.0, 1.0, 4096)
+    y = x[::-1].copy()
+    return (np.arctan2(y, x).tolist() == [math.atan2(a, b) for a, b in zip(y.tolist(), x.tolist())]
+            and np.arccos(x).tolist() == [math.acos(a) for a in x.tolist()]
+            and np.arcsin(x).tolist() == [math.asin(a) for a in x.tolist()])
 
 
 def kernel(name: str) -> Any:

@@ -15,6 +15,7 @@ os.environ.setdefault("SIXR_ACCEL", "0")
 sys.path.insert(0, str(ROOT / "experiments"))
 
 import robots  # noqa: E402
+from kinematics.accel import numpy_trig_is_libm  # noqa: E402
 from kinematics.ik import solver_class  # noqa: E402
 
 ROBOT_NAMES = robots.names()
@@ -35,22 +36,14 @@ SOLVABLE = [n for n in ROBOT_NAMES if solver_class(load(n)) is not None]
 SPHERICAL = [n for n in SOLVABLE if solver_class(load(n)) == "spherical"]
 
 
-def _numpy_trig_is_libm() -> bool:
-    """Whether numpy's inverse trigonometric functions give the C library's results here."""
-    import math
-    x = np.random.default_rng(0).uniform(-1.0, 1.0, 4096)
-    y = x[::-1].copy()
-    return (np.arctan2(y, x).tolist() == [math.atan2(a, b) for a, b in zip(y, x)]
-            and np.arccos(x).tolist() == [math.acos(a) for a in x] and np.arcsin(x).tolist() == [math.asin(a) for a in x])
-
-
 #: numpy 2 computes arctan2, arccos and arcsin of contiguous float64 arrays with its own SIMD
 #: code on x86-64 CPUs with AVX-512 (its SVML-derived loops), which differs from the C library's
 #: by an ulp or so in 8-10% of the values (measured on the project's AMD EPYC box, numpy 2.4.6);
-#: elsewhere they are libm's. The compiled IK calls libm: its angles equal the numpy solver's
-#: bit for bit where this is True, and to IK_KERNEL_ATOL rad otherwise (measured: at most
-#: 1.8e-15 on every spherical library robot; every other field of the answer the same bytes).
-NUMPY_TRIG_IS_LIBM = _numpy_trig_is_libm()
+#: elsewhere they are libm's (kinematics.accel.numpy_trig_is_libm). The compiled IK calls libm:
+#: its angles equal the numpy solver's bit for bit where this is True, and to IK_KERNEL_ATOL rad
+#: otherwise (measured: at most 1.8e-15 on every spherical library robot; every other field of
+#: the answer the same bytes).
+NUMPY_TRIG_IS_LIBM = numpy_trig_is_libm()
 IK_KERNEL_ATOL = 1e-14
 
 

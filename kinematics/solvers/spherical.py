@@ -82,6 +82,16 @@ _NOT_SPHERICAL = "closed-form IK needs a spherical wrist with parallel J2/J3"
 #: ran ~3x faster than one array of a million).
 CHUNK = 8192
 
+#: With the compiled kernels on, a batch of at least this many poses is still solved by numpy
+#: where numpy's arctan2 and arccos are its own SIMD code (:func:`kinematics.accel.numpy_trig_is_libm`
+#: false: x86-64 with AVX-512): measured on the project's AMD EPYC box (lai6r, best of 5, same
+#: run), numpy 0.22-0.24 us a pose from 8,192 poses on against the kernel's 0.79-0.81 (libm's
+#: scalar atan2), the kernel 0.59x numpy's time at 256 poses and 1.73x at 1,024 (numpy's ~250 us
+#: per call dominates below). Where numpy's are libm's, the kernel is as fast or faster at every
+#: size (0.79 against 0.82 us a pose) and scales on threads (1.93x against 1.56x), so it solves
+#: every batch.
+COMPILED_MAX_POSES = 512
+
 
 class IKConstants:
     """Chain constants of the solver, derived once per chain; immutable: a class with slots,
@@ -187,7 +197,7 @@ class SphericalWrist:
         C, JM = _constants(chain)
         Tf, shape, n, theta_ref = batch_inputs(chain, T_base_tcp, q_ref)
         compiled = _compiled(chain, C, JM)
-        if compiled is not None:
+        if compiled is not None and (n < COMPILED_MAX_POSES or accel.numpy_trig_is_libm()):
             return _solve_compiled(chain, compiled, Tf, shape, n, theta_ref, workers)
 
         # Batch-last buffers: every row a contiguous run of poses, so that each numpy loop is long.

@@ -11,8 +11,9 @@ import pytest
 
 import _single_reference as ref
 import kinematics
-from conftest import SPHERICAL, load, same_angles
+from conftest import NUMPY_TRIG_IS_LIBM, SPHERICAL, load, same_angles
 from kinematics.errors import KinematicsError
+from kinematics.solvers import spherical
 from kinematics.solvers.spherical import CHUNK
 from test_single_reference import (MEASURES, assert_identical, assert_same_variants, bad_poses, bumped_joints, cases,
                                    same_array, tooled)
@@ -54,15 +55,39 @@ def test_batched_solver_compiled_equals_numpy(kernels, name, tool):
 
 
 @pytest.mark.parametrize("name", ["lai6r", "kuka_kr6_r700_sixx"])
-def test_chunks_on_two_threads_equal_one_numpy_pass(kernels, name):
+def test_chunks_on_two_threads_equal_one_numpy_pass(kernels, name, monkeypatch):
     robot = load(name)
     rng = np.random.default_rng(9)
     T = kinematics.fk(robot, rng.uniform(robot.lower - 0.4, robot.upper + 0.4, (2 * CHUNK + 123, 6)))
     kernels(False)
     want = kinematics.ik(robot, T)
     kernels(True)
+    monkeypatch.setattr(spherical, "COMPILED_MAX_POSES", 1 << 62)     # the compiled chunks at any size
     for workers in (1, 2):
         assert_batches_identical(kinematics.ik(robot, T, workers=workers), want)
+
+
+def test_large_batches_stay_numpy_where_numpy_has_simd_trig(kernels, monkeypatch):
+    """With the kernels on, a batch of COMPILED_MAX_POSES poses or more is solved by numpy where
+    numpy's trigonometry is its own SIMD code (faster there: the constant's comment), so it is
+    numpy's answer byte for byte; a smaller batch, and every batch where numpy's trigonometry is
+    libm's, by the compiled solver."""
+    robot = load("lai6r")
+    calls = []
+    real = spherical._solve_compiled
+    monkeypatch.setattr(spherical, "_solve_compiled", lambda *a: calls.append(a[4]) or real(*a))
+    rng = np.random.default_rng(2)
+    N = spherical.COMPILED_MAX_POSES
+    T = kinematics.fk(robot, rng.uniform(robot.lower, robot.upper, (N, 6)))
+    kernels(False)
+    want, want_small = kinematics.ik(robot, T), kinematics.ik(robot, T[:N - 1])
+    kernels(True)
+    got_small = kinematics.ik(robot, T[:N - 1])
+    got = kinematics.ik(robot, T)
+    assert calls == ([N - 1, N] if NUMPY_TRIG_IS_LIBM else [N - 1])
+    assert_batches_identical(got_small, want_small)
+    if not NUMPY_TRIG_IS_LIBM:
+        assert all(same_array(getattr(got, f), getattr(want, f)) for f in FIELDS)
 
 
 @pytest.mark.parametrize("tool", [None, 20.0, "tilted"])
