@@ -15,8 +15,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from conftest import load
-from planner.timing import TrajectoryViolation, time_path, verify
+from test_verify_chunks import _plans
+from planner.timing import TrajectoryViolation, verify
 from planner.timing.trajectory import PhaseSegment, PhaseStack
 
 import planner.timing.verify  # noqa: F401  (the module: the package exports the function of the same name)
@@ -228,27 +228,9 @@ def test_extrema_between_samples_by_hand(kernels):
     kernels(False)
 
 
-def _plans():
-    from bench_timing import grid_job
-
-    from planner.job import parse_job
-    from planner.pipeline import run_selection, time_selection
-    rep = run_selection(parse_job(grid_job(120)))
-    traj = time_selection(rep)
-    out = [(rep.robot, traj, np.vstack([rep.q_start, rep.selection.q]),
-            np.array([w.fj for w in rep.job.waypoints], float), np.array(traj.pl))]
-    r = load("kuka_kr6_r700_sixx")
-    rng = np.random.default_rng(4)
-    qp = np.clip(np.cumsum(rng.normal(0, 0.3, (30, 6)), axis=0) + r.home, r.lower * 0.9, r.upper * 0.9)
-    f, p = rng.uniform(30, 100, 29), rng.choice([0, 10, 50, 100], 29)
-    tr = time_path(r, qp, f, p)
-    out.append((r, tr, qp, f, np.array(tr.pl)))
-    return out
-
-
 @pytest.fixture(scope="module")
 def plans():
-    return _plans()
+    return _plans()          # a 150-waypoint grid job and a blended KUKA path with a zero-length move
 
 
 def outcome(r, tr, qp, f, p):
