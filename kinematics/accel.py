@@ -75,7 +75,6 @@ the user's cache directory when that is not writable), ``nogil=True`` and IEEE a
 from __future__ import annotations
 
 import functools
-
 import os
 import threading
 from typing import Any, Callable
