@@ -384,9 +384,9 @@ def _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts
     for check, arr, L, unit, key in checks:
         vals = np.abs(arr[m])
         bad = ~(vals <= L * (1 + LIMIT_REL_TOL) + 1e-12)        # (a NaN fails)
-        if key == "jerk":   # the jerk of a sample on a boundary is the next phase's: check inside only
+        if key == "jerk":   # the jerk of a sample on a boundary is the next phase's: check inside only (a NaN anywhere)
             inner = (t[m] > starts[i] + 1e-12) & (t[m] < starts[i + 1] - 1e-12)
-            bad &= inner[:, None]
+            bad &= inner[:, None] | np.isnan(vals)
         if bad.any():
             k, j = np.argwhere(bad)[0]
             raise _fail(f"{check} at a sample", robot, int(j), float(t[m][k]), float(vals[k, j]), float(L[j]), unit, i)

@@ -254,6 +254,12 @@ def test_verify_answers_the_same_with_the_kernels(kernels, plans):
             x = getattr(tr, name).copy()
             x[M // 4, 1] = np.nan
             bad.append(dataclasses.replace(tr, **{name: x}))
+        # a NaN jerk on a sample at a move's start, where the jerk limit is not checked
+        k0 = int(next(k for k, s in zip(np.searchsorted(tr.t, tr.segment_start), tr.segment_start)
+                      if 0 < k < M and abs(tr.t[k] - s) <= 1e-12))
+        x = tr.jerk.copy()
+        x[k0, 3] = np.nan
+        bad.append(dataclasses.replace(tr, jerk=x))
         # a phase between samples past the velocity limit: only the extremes see it
         segs = list(tr.segments)
         k = next(i for i, s in enumerate(segs) if isinstance(s, PhaseSegment) and s.duration > 0.1)
