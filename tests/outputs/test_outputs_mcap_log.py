@@ -430,13 +430,12 @@ PAPER_LOG_SHA256 = "c035d3ef7f471c5bc8c101932db010ff35cc8d6ef472b9ee3bdb1b94dd76
 NUMPY_SIMD_TRIG = "X86_V4 AVX512_ICL AVX512_SPR AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL"
 
 _WRITE_PAPER_LOG = """
-import dataclasses, hashlib, math, sys
-import numpy as np
+import dataclasses, sys
+from kinematics.accel import numpy_trig_is_libm
 from planner.job import load_job
 from planner.outputs.files import write_outputs
 from planner.pipeline import plan
-x = np.random.default_rng(0).uniform(-1.0, 1.0, 4096)
-print("libm" if np.arccos(x).tolist() == [math.acos(a) for a in x] else "simd")
+print("libm" if numpy_trig_is_libm() else "simd")
 p = dataclasses.replace(plan(load_job("experiments/jobs/paper_box.toml")), created_ns=int(sys.argv[2]))
 write_outputs(p, sys.argv[1], png=False, csv=False)
 """
