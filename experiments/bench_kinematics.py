@@ -197,7 +197,8 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
     """The compiled kernels (``kinematics.accel``, numba) against the numpy and scalar paths in
     this run, alternating, on the same poses: the single-pose ik, the /v1/ik computation, and
     the batched IK on one thread and two (wall clock) and in CPU time; the answers compared
-    bit for bit (the kernels' claim). Skipped without numba."""
+    bit for bit (the kernels' claim); then the compiled batch solver forced against numpy's by
+    batch size (what ``spherical.COMPILED_MAX_POSES`` is chosen by). Skipped without numba."""
     from kinematics import accel
     if not accel.installed():
         print("\ncompiled kernels: skipped (numba is not installed: pip install 'sixr-planner[fast]')")
@@ -223,12 +224,12 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
 
     from kinematics.solvers import spherical
 
-    def forced(workers):
-        """The batch by the compiled solver whatever its size (spherical.COMPILED_MAX_POSES)."""
+    def forced(workers, X=T):
+        """The batch ``X`` by the compiled solver whatever its size (spherical.COMPILED_MAX_POSES)."""
         def run():
             keep, spherical.COMPILED_MAX_POSES = spherical.COMPILED_MAX_POSES, 1 << 62
             try:
-                kinematics.ik(robot, T, workers=workers)
+                kinematics.ik(robot, X, workers=workers)
             finally:
                 spherical.COMPILED_MAX_POSES = keep
         return run
@@ -254,7 +255,6 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
     b = kinematics.ik(robot, T, check=True)
     same = all(np.asarray(getattr(a, f)).tobytes() == np.asarray(getattr(b, f)).tobytes()
                for f in ("q", "valid", "within_limits", "status", "reach_excess_m", "inner_deficit_m", "sin_theta5"))
-    (accel.enable if was else accel.disable)()
     print(f"\ncompiled kernels (kinematics.accel, numba; enable() {t_enable:.2f} s in this process), best of {reps} "
           f"x 2 rounds, alternating:")
     print(f"{'row':>44} {'numpy us':>10} {'kernels us':>11} {'kernels/numpy':>14}")
@@ -265,6 +265,23 @@ def kernel_rows(robot, rng, reps: int, quick: bool) -> None:
     print(f"numpy's arctan2/arccos are libm's here: {accel.numpy_trig_is_libm()} (where not, numpy's SIMD code solves "
           f"batches of {spherical.COMPILED_MAX_POSES} poses or more with the kernels on; 'compiled forced' times the "
           f"kernel there)")
+    # what spherical.COMPILED_MAX_POSES is chosen by: the compiled solver against numpy's by batch size
+    sizes = [k for k in (1, 8, 64, 256, 512, 1024, 8192) if k <= n]
+    per = {}
+    for _ in range(2):                      # alternating: numpy, compiled, numpy, compiled
+        for on in (False, True):
+            (accel.enable if on else accel.disable)()
+            for k in sizes:
+                X = T[:k]
+                fn = forced(1, X) if on else (lambda X=X: kinematics.ik(robot, X))
+                rounds = max(1, 4096 // k)
+                t = best_time(lambda: [fn() for _ in range(rounds)], reps) / (rounds * k)
+                per[k, on] = min(per.get((k, on), math.inf), t)
+    (accel.enable if was else accel.disable)()
+    print("batched ik by batch size, us a pose (one thread; the compiled solver forced at every size):")
+    print(f"{'poses':>8} {'numpy':>9} {'compiled':>9} {'compiled/numpy':>15}")
+    for k in sizes:
+        print(f"{k:>8} {per[k, False] * 1e6:>9.3f} {per[k, True] * 1e6:>9.3f} {per[k, True] / per[k, False]:>14.2f}x")
 
 
 #: The single-pose rows (--single): key, what the row times.
