@@ -84,12 +84,14 @@ CHUNK = 8192
 
 #: With the compiled kernels on, a batch of at least this many poses is still solved by numpy
 #: where numpy's arctan2 and arccos are its own SIMD code (:func:`kinematics.accel.numpy_trig_is_libm`
-#: false: x86-64 with AVX-512): measured on the project's AMD EPYC box (lai6r, best of 5, same
-#: run), numpy 0.22-0.24 us a pose from 8,192 poses on against the kernel's 0.79-0.81 (libm's
-#: scalar atan2), the kernel 0.59x numpy's time at 256 poses and 1.73x at 1,024 (numpy's ~250 us
-#: per call dominates below). Where numpy's are libm's, the kernel is as fast or faster at every
-#: size (0.79 against 0.82 us a pose) and scales on threads (1.93x against 1.56x), so it solves
-#: every batch.
+#: false: x86-64 with AVX-512). Measured on the project's AMD EPYC box (lai6r, one thread,
+#: alternating in one run: experiments/bench_kinematics.py's batch-size table): numpy 0.25 us a
+#: pose at 8,192 poses against the kernel's 0.72 (libm's scalar atan2); the kernel 0.52x numpy's
+#: time at 256 poses, 0.90x at 512 and 1.55x at 1,024 (numpy's ~200 us per call dominates
+#: below). The crossover lies between 512 and 1,024; at 512 the kernel is still 10% faster,
+#: within the run-to-run spread. Where numpy's are libm's, the kernel is as fast or faster at
+#: every size (0.79 against 0.82 us a pose) and scales on threads (1.93x against 1.56x), so it
+#: solves every batch.
 COMPILED_MAX_POSES = 512
 
 
