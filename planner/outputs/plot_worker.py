@@ -152,4 +152,7 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    import gc
+    gc.freeze()     # the shutdown need not traverse what the drawing imported (planner.cli.entry)
+    sys.exit(code)
