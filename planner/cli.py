@@ -235,6 +235,14 @@ def cmd_plan(args) -> int:
                 plotter.close()
     finally:
         if was_enabled:
+            # the command's objects join the oldest generation untraversed (a freeze and an
+            # unfreeze: two list splices); the collector would otherwise start again with a
+            # young collection over everything the command made, which gen 0 still holds
+            # (27-38 ms after a cold plan of the paper job, measured). Skipped when the caller
+            # has frozen objects of its own: unfreeze would hand those back too.
+            if gc.get_freeze_count() == 0:
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 

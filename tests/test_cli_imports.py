@@ -107,3 +107,23 @@ def test_the_command_entry_freezes_the_objects_left_and_main_does_not(tmp_path):
             "sys.exit(cli.main(['plan', 'x.toml']))\n")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert res.returncode == 1 and "KeyError: 'not the input'" in res.stderr
+
+
+def test_the_collector_comes_back_without_a_collection_over_the_command(tmp_path):
+    """After sixr plan (in-process, the collector on before), the command's objects are in the
+    oldest generation: the young generation is empty, so the collector's first run does not
+    traverse all of them; nothing is left frozen (none of the command's objects join a caller's frozen ones)."""
+    code = ("import contextlib, gc, io, json\n"
+            "from planner.cli import main\n"
+            "out = []\n"
+            "for freeze_first in (False, True):\n"
+            "    if freeze_first:\n"
+            "        gc.freeze()\n"
+            "    frozen = gc.get_freeze_count()\n"
+            "    with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"        rc = main(['plan', {str(PAPER)!r}, '--out', {str(tmp_path / 'o')!r}])\n"
+            "    out.append([rc, gc.isenabled(), gc.get_count()[0] < 700, gc.get_freeze_count() <= frozen, frozen > 0])\n"
+            "print(json.dumps(out))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout.strip().splitlines()[-1]) == [[0, True, True, True, False], [0, True, False, True, True]]
