@@ -214,16 +214,15 @@ PROGRESS_MIN_WAYPOINTS = 500
 
 
 def cmd_plan(args) -> int:
-    import gc
     import time
 
-    # No cyclic garbage collection during the command (restored after it, for in-process
+    from .gcpause import collector_paused
+
+    # No cyclic garbage collection during the command (given back after it, for in-process
     # callers): the imports alone set off 230 collections, 180-225 ms CPU of a cold plan of the
     # paper job, and the planner leaves almost nothing cyclic behind (574 objects after a
     # 10,000-waypoint plan, the same peak RSS with and without the collector: measured)
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
+    with collector_paused():
         from .outputs.plot_worker import PlotWorker, second_core_free
         t0 = time.perf_counter()
         # first: a helper that imports the joint plot's drawing while this process plans, when a core is free for it
@@ -233,17 +232,6 @@ def cmd_plan(args) -> int:
         finally:
             if plotter is not None:
                 plotter.close()
-    finally:
-        if was_enabled:
-            # the command's objects join the oldest generation untraversed (a freeze and an
-            # unfreeze: two list splices); the collector would otherwise start again with a
-            # young collection over everything the command made, which gen 0 still holds
-            # (27-38 ms after a cold plan of the paper job, measured). Skipped when the caller
-            # has frozen objects of its own: unfreeze would hand those back too.
-            if gc.get_freeze_count() == 0:
-                gc.freeze()
-                gc.unfreeze()
-            gc.enable()
 
 
 def _plan_with(args, plotter, t0: float) -> int:

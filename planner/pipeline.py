@@ -16,6 +16,7 @@ import kinematics
 from .selection import candidates as cand_mod
 from .selection import movl
 from .errors import JobError
+from .gcpause import collector_paused
 from .job import Job, resolve_robot, start_joints, targets, unit_warnings
 from .model import Plan, SelectionReport
 from .registry import DEFAULT_MODE, MODES, PROGRAM_TIMINGS
@@ -283,6 +284,7 @@ def check_plannable(job: Job, dialect: str | None = None):
     return robot
 
 
+@collector_paused()          # no cyclic GC inside a plan: 10-15% of a 10,000-waypoint one (planner.gcpause)
 def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: str = "syntec",
          dt: float | None = None, blend: str = "heuristic", return_home_fj: float | None = None,
          on_stage: Callable[[str], None] | None = None, program_timing: str = "feeds") -> Plan:

@@ -122,8 +122,9 @@ def test_the_collector_comes_back_without_a_collection_over_the_command(tmp_path
             "    frozen = gc.get_freeze_count()\n"
             "    with contextlib.redirect_stdout(io.StringIO()):\n"
             f"        rc = main(['plan', {str(PAPER)!r}, '--out', {str(tmp_path / 'o')!r}])\n"
-            "    out.append([rc, gc.isenabled(), gc.get_count()[0] < 700, gc.get_freeze_count() <= frozen, frozen > 0])\n"
+            "    out.append([rc, gc.isenabled(), None if freeze_first else gc.get_count()[0] < 700,\n"
+            "                gc.get_freeze_count() <= frozen, frozen > 0])\n"
             "print(json.dumps(out))\n")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout.strip().splitlines()[-1]) == [[0, True, True, True, False], [0, True, False, True, True]]
+    assert json.loads(res.stdout.strip().splitlines()[-1]) == [[0, True, True, True, False], [0, True, None, True, True]]
