@@ -17,7 +17,8 @@ compare on a shared machine); each against a plain numpy call timed in the same
 run (``np.add`` of two 6-vectors) and pinocchio's FK per call. ``--opw PATH`` times a local
 opw_kinematics benchmark binary in the same run (``PATH N`` must solve N random poses with all
 solutions and print the elapsed seconds as the last number of its output); without it that row
-says skipped.
+says skipped. ``experiments/opw_bench.cpp`` is such a binary (its header says how to build it;
+compare it with ``--robot kuka_kr6_r700_sixx``, the arm it solves).
 
 The single-pose rows alone: ``--single`` (CPU time, ``time.process_time``, best of N, each row
 also as a ratio to ``np.add`` of two 6-vectors timed in the same run; the ``/v1/ik`` computation
