@@ -221,8 +221,10 @@ def cmd_plan(args) -> int:
     # No cyclic garbage collection during the command (given back after it, for in-process
     # callers): the imports alone set off 230 collections, 180-225 ms CPU of a cold plan of the
     # paper job, and the planner leaves almost nothing cyclic behind (574 objects after a
-    # 10,000-waypoint plan, the same peak RSS with and without the collector: measured)
-    with collector_paused():
+    # 10,000-waypoint plan, the same peak RSS with and without the collector: measured). The
+    # imports' objects, which live for the process, go to the oldest generation unvisited
+    # (planner.gcpause: a one-off block)
+    with collector_paused(untraversed=True):
         from .outputs.plot_worker import PlotWorker, second_core_free
         t0 = time.perf_counter()
         # first: a helper that imports the joint plot's drawing while this process plans, when a core is free for it
@@ -594,11 +596,11 @@ def entry() -> int:
     object left, as the process is about to exit. The interpreter's shutdown otherwise runs the
     cyclic collector over all of them (the imports' classes, pydantic's validators, numpy's
     modules) while it clears the modules: 60-150 ms of a cold ``sixr plan`` of the paper job
-    after its last output, 0.40-0.46 s against 0.47-0.59 s for the whole command (measured,
-    this machine, alternating). Objects outside reference cycles are still freed as before;
+    after its last output (measured, this machine: the whole command 0.40-0.46 s against
+    0.47-0.59 s over three alternating rounds; 0.496 against 0.565 s, best of 12 alternating). Objects outside reference cycles are still freed as before;
     cycles are left to the process's exit, which loses nothing: every output is closed and
     renamed before :func:`main` returns, and the interpreter flushes stdout and stderr itself.
-    In-process callers use :func:`main`, which leaves the collector as it found it."""
+    In-process callers use :func:`main`, which leaves the collector on or off as it found it."""
     import gc
     code = main()
     gc.freeze()

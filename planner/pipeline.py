@@ -284,7 +284,7 @@ def check_plannable(job: Job, dialect: str | None = None):
     return robot
 
 
-@collector_paused()          # no cyclic GC inside a plan: 10-15% of a 10,000-waypoint one (planner.gcpause)
+@collector_paused()     # no cyclic GC inside a plan: 10-15% of a 10,000-waypoint one's time (planner.gcpause)
 def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: str = "syntec",
          dt: float | None = None, blend: str = "heuristic", return_home_fj: float | None = None,
          on_stage: Callable[[str], None] | None = None, program_timing: str = "feeds") -> Plan:

@@ -1,5 +1,6 @@
-"""planner.gcpause.collector_paused: no cyclic GC inside, the collector as it was after, the
-call's objects in the oldest generation untraversed, nothing leaked; plan() runs inside it."""
+"""planner.gcpause.collector_paused: no cyclic GC inside, the collector as it was after (with
+``untraversed``, the block's objects in the oldest generation unvisited), nothing leaked;
+plan() runs inside it."""
 
 import gc
 import weakref
@@ -27,9 +28,9 @@ def _cycle():
     return weakref.ref(a)
 
 
-def test_off_inside_on_after_and_the_young_generation_empty(collector_on):
+def test_untraversed_moves_the_blocks_objects_to_the_oldest_generation(collector_on):
     seen = []
-    with collector_paused():
+    with collector_paused(untraversed=True):
         seen.append(gc.isenabled())
         junk = [[i] for i in range(20000)]      # far past generation 0's threshold of 700
         seen.append(gc.get_count()[0] > 700)    # nothing collected them
@@ -41,10 +42,19 @@ def test_off_inside_on_after_and_the_young_generation_empty(collector_on):
     assert all(gc.is_tracked(x) for x in junk[:10])
 
 
-def test_the_cyclic_garbage_made_inside_is_collected_later(collector_on):
+def test_by_default_the_way_back_is_plain_enable(collector_on):
     with collector_paused():
+        assert not gc.isenabled()
+        junk = [[i] for i in range(20000)]
+    oldest = {id(o) for o in gc.get_objects(generation=2)}
+    assert gc.isenabled() and id(junk[0]) not in oldest and gc.get_freeze_count() == 0
+
+
+@pytest.mark.parametrize("untraversed", [False, True])
+def test_the_cyclic_garbage_made_inside_is_collected_later(collector_on, untraversed):
+    with collector_paused(untraversed=untraversed):
         ref = _cycle()
-    assert ref() is not None                    # not collected inside, nor on the way out
+        assert ref() is not None                # not collected inside
     gc.collect()
     assert ref() is None
 
@@ -54,7 +64,7 @@ def test_a_caller_that_turned_the_collector_off_keeps_it_off_and_untouched():
     gc.disable()
     try:
         before = gc.get_count()[0]
-        with collector_paused():
+        with collector_paused(untraversed=True):
             assert not gc.isenabled()
             junk = [[i] for i in range(1000)]
         assert not gc.isenabled()
@@ -69,7 +79,7 @@ def test_a_callers_frozen_objects_stay_frozen(collector_on):
     gc.freeze()
     try:
         frozen = gc.get_freeze_count()
-        with collector_paused():
+        with collector_paused(untraversed=True):
             junk = [[i] for i in range(5000)]
         assert gc.isenabled()
         assert frozen <= gc.get_freeze_count() <= frozen + 10   # not handed back, none of the block's added
@@ -80,7 +90,7 @@ def test_a_callers_frozen_objects_stay_frozen(collector_on):
 
 def test_an_error_inside_gives_the_collector_back_and_propagates(collector_on):
     with pytest.raises(KeyError, match="inside"):
-        with collector_paused():
+        with collector_paused(untraversed=True):
             raise KeyError("inside")
     assert gc.isenabled() and gc.get_freeze_count() == 0
 
