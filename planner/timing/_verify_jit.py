@@ -8,7 +8,7 @@ They decide as the numpy code does (:func:`planner.timing.verify._samples_pass`,
 :func:`~planner.timing.verify._extrema_pass`), operation for operation: the same comparisons of
 the same numbers (``|x| <= L (1 + tol) + 1e-12``, written so that a NaN fails; the extremes'
 arithmetic in the numpy expressions' order, no fast-math), the same treatment of NaN (a NaN
-sample, ratio or extreme fails; a NaN phase position is passed over, as ``np.nanmin`` does),
+sample, ratio, phase position or extreme fails),
 and the same margins (the largest ``|x| / L``: a maximum, whatever the order). Tested against
 the numpy code in ``tests/timing/test_verify_kernel.py``.
 
@@ -87,10 +87,12 @@ def extrema_checks(t, j, a, v, p, low, up, Lv, La, Lj, has_jerk, slack):   # pra
     inf, nan = math.inf, math.nan
     for s in range(S):
         for d in range(n):
-            qmin, qmax = inf, -inf      # over the positions that are not NaN (np.nanmin, np.nanmax)
+            qmin, qmax = inf, -inf
             vmax = amax = jmax = 0.0    # (a NaN stays: np.max)
             for k in range(P + 1):
                 x = p[s, d, k]
+                if x != x:              # a NaN position: np.min's NaN, which fails
+                    return 1
                 if x < qmin:
                     qmin = x
                 if x > qmax:
@@ -133,8 +135,6 @@ def extrema_checks(t, j, a, v, p, low, up, Lv, La, Lj, has_jerk, slack):   # pra
                             qmin = x
                         if x > qmax:
                             qmax = x
-            if qmin > qmax:             # every candidate NaN: np.nanmin's NaN, which fails
-                return 1
             if not (qmin >= low[d] and qmax <= up[d]):
                 return 1
             if not (vmax <= Lv[s, d] * slack + 1e-12 and amax <= La[s, d] * slack + 1e-12):

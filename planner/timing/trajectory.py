@@ -81,7 +81,8 @@ def phase_extrema(t, j, a, v, p):
     """Analytic extremes of constant-jerk phases, over the last axis (the phases): ``t``, ``j``
     (..., P) durations and jerks, ``a``, ``v``, ``p`` (..., P + 1) the states at the phase
     boundaries. Returns (q_min, q_max, |v|max, |a|max, |j|max), each (...): one segment's per
-    joint (:meth:`PhaseSegment.extrema`) or a stack's (:meth:`PhaseStack.extrema`).
+    joint (:meth:`PhaseSegment.extrema`) or a stack's (:meth:`PhaseStack.extrema`); NaN where
+    any of a joint's numbers is NaN (a NaN extreme fails the verifier).
 
     Position extremes lie at phase boundaries or where v(s) = 0 inside a phase; velocity
     extremes at boundaries or where a(s) = 0; acceleration is piecewise linear.
@@ -100,11 +101,13 @@ def phase_extrema(t, j, a, v, p):
     for r in (r1, r2):
         inside = live & (r > 0.0) & (r < T)
         qr = p0 + r * (v0 + r * (a0 / 2.0 + r * j0 / 6.0))
-        cand_q.append(np.where(inside, qr, np.nan))
+        # a root outside its phase stands in as the phase's start, a candidate already: the same
+        # extremes, and a NaN boundary position is not passed over (np.min, not np.nanmin)
+        cand_q.append(np.where(inside, qr, p0))
     inside = live & (s_a > 0.0) & (s_a < T)
     v_ext = np.where(inside, np.abs(v0 + s_a * (a0 + s_a * j0 / 2.0)), 0.0)
     allq = np.concatenate(cand_q, axis=-1)
-    qmin, qmax = np.nanmin(allq, axis=-1), np.nanmax(allq, axis=-1)
+    qmin, qmax = np.min(allq, axis=-1), np.max(allq, axis=-1)
     phases = t.shape[-1]
     vmax = np.maximum(np.abs(v).max(axis=-1), v_ext.max(axis=-1) if phases else 0.0)
     amax = np.abs(a).max(axis=-1)

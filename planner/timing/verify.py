@@ -228,7 +228,7 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
     reach = np.flatnonzero((pl[:W].astype(int) == 0) | (np.arange(W) == W - 1))
     if len(reach):
         err = np.abs(traj.q[traj.waypoint_sample[reach]] - q_path[reach + 1])
-        if err.max() > REACH_TOL_RAD:
+        if not err.max() <= REACH_TOL_RAD:         # (a NaN fails)
             return None
     # straight lines between two stops
     if traj.mode == "ptp":
@@ -246,7 +246,7 @@ def _check_moves_batched(robot, traj, q_path, fj, pl, bounds, near_lo, near_hi, 
                 r = traj.q[k] - q_path[mvs]
                 dm = d[mvs]
                 dev = np.abs(r - (np.einsum("ij,ij->i", r, dm) / dd[mvs])[:, None] * dm)
-                if dev.size and dev.max() > STRAIGHT_TOL_RAD * _NEAR:
+                if dev.size and not dev.max() <= STRAIGHT_TOL_RAD * _NEAR:
                     return None
     pending = [(i, lines[i], slice(m_lo[i], m_hi[i]), starts[i], fines.get(i)) for i in range(W) if i in lines]
     return used, pending
@@ -297,8 +297,7 @@ def _samples_pass(traj, m_lo, m_hi, starts, L, lo, hi, used) -> bool:
 def _extrema_pass(stack, low, up, Lv, La, Lj) -> bool:
     """The analytic extremes of a :class:`PhaseStack`'s segments s (:meth:`PhaseStack.extrema`)
     within ``[low, up]`` and the limits ``Lv[s]``, ``La[s]`` and, unless None, ``Lj[s]``; a NaN
-    extreme fails (a NaN phase position is passed over, as ``np.nanmin`` does). Compiled when
-    the kernels are on: the same answer."""
+    extreme or phase position fails. Compiled when the kernels are on: the same answer."""
     kernels = accel.kernel("verify")
     if kernels is not None:
         return not kernels[1](stack.t, stack.j, stack.a, stack.v, stack.p, low, up, Lv, La,
@@ -346,14 +345,15 @@ def _smooth_between_batched(robot, traj, moves, lims, torque, used, fines) -> bo
     starts = cut[:-1]
     qmin, qmax = np.minimum.reduceat(q, starts), np.maximum.reduceat(q, starts)
     vmax, amax = np.maximum.reduceat(np.abs(qd), starts), np.maximum.reduceat(np.abs(qdd), starts)
-    if np.any(qmin < robot.lower - POSITION_TOL_RAD) or np.any(qmax > robot.upper + POSITION_TOL_RAD):
+    # (written so that a NaN fails: the loop then names it)
+    if not (np.all(qmin >= robot.lower - POSITION_TOL_RAD) and np.all(qmax <= robot.upper + POSITION_TOL_RAD)):
         return False
     for val, key in ((vmax, "vel"), (amax, "acc")):
         Lm = np.array([getattr(lims[i], key) for i in moves])
-        if np.any(val > Lm * (1 + LIMIT_REL_TOL) + 1e-12):
+        if not np.all(val <= Lm * (1 + LIMIT_REL_TOL) + 1e-12):
             return False
     if tau_j is not None and Lt is not None:
-        if np.any(tau_j > Lt * (1 + LIMIT_REL_TOL)):
+        if not np.all(tau_j <= Lt * (1 + LIMIT_REL_TOL)):
             return False
         used["torque"] = max(used.get("torque", 0.0), float((tau_j / Lt).max()))
     for k, i in enumerate(moves):
@@ -403,7 +403,7 @@ def _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts
     # waypoints and straight lines
     if int(pl[i]) == 0 or i == W - 1:
         err = np.abs(traj.q[traj.waypoint_sample[i]] - q_path[i + 1])
-        if err.max() > REACH_TOL_RAD:
+        if not err.max() <= REACH_TOL_RAD:         # (a NaN fails; argmax finds the first NaN)
             j = int(np.argmax(err))
             raise TrajectoryViolation(f"waypoint: waypoints[{i}] missed by {err[j]:.3g} rad on {robot.joint_names[j]} "
                                       f"(tolerance {REACH_TOL_RAD:g} rad)")
@@ -417,7 +417,7 @@ def _check_move(robot, traj, q_path, fj, pl, i, bounds, near_lo, near_hi, starts
         if dd > 0:
             r = traj.q[m] - q_path[i]
             dev = np.abs(r - np.outer(r @ d / dd, d)).max()
-            if dev > STRAIGHT_TOL_RAD:
+            if not dev <= STRAIGHT_TOL_RAD:         # (a NaN fails)
                 raise TrajectoryViolation(f"straight line: the move into waypoints[{i}] leaves the joint-space line by "
                                           f"{dev:.3g} rad (tolerance {STRAIGHT_TOL_RAD:g}); phase synchronisation failed")
 
@@ -438,21 +438,21 @@ def _between_samples(robot, seg, lim, t0: float, i: int, with_jerk: bool, dt: fl
         if torque is not None:
             tau_j = np.abs(torque(q, qd, qdd))
             L = np.asarray(robot.max_torque)
-            bad = tau_j > L * (1 + LIMIT_REL_TOL)
+            bad = ~(tau_j <= L * (1 + LIMIT_REL_TOL))          # (a NaN fails)
             if bad.any():
                 k, j = np.argwhere(bad)[0]
                 raise TrajectoryViolation(f"torque: {robot.joint_names[j]} {tau_j[k, j]:.6g} N m at t = {t0 + tau[k]:.6f} s "
                                           f"(move into waypoints[{i}]) exceeds its limit {L[j]:.6g} N m")
             used["torque"] = max(used.get("torque", 0.0), float((tau_j / L).max()))
-    for j in range(6):
-        if qmin[j] < robot.lower[j] - POSITION_TOL_RAD or qmax[j] > robot.upper[j] + POSITION_TOL_RAD:
-            v = qmin[j] if qmin[j] < robot.lower[j] else qmax[j]
+    for j in range(6):      # (written so that a NaN fails: a joint path undefined between samples)
+        if not (qmin[j] >= robot.lower[j] - POSITION_TOL_RAD and qmax[j] <= robot.upper[j] + POSITION_TOL_RAD):
+            v = qmin[j] if not qmin[j] >= robot.lower[j] else qmax[j]
             raise TrajectoryViolation(f"position between samples: {robot.joint_names[j]} reaches {math.degrees(v):.6g} deg "
                                       f"in the move into waypoints[{i}] (limits [{math.degrees(robot.lower[j]):g}, "
                                       f"{math.degrees(robot.upper[j]):g}] deg)")
     for check, val, L, unit in (("velocity", vmax, lim.vel, "deg/s"), ("acceleration", amax, lim.acc, "deg/s^2")) + \
             ((("jerk", jmax, lim.jerk, "deg/s^3"),) if with_jerk else ()):
-        bad = val > L * (1 + LIMIT_REL_TOL) + 1e-12
+        bad = ~(val <= L * (1 + LIMIT_REL_TOL) + 1e-12)        # (a NaN fails)
         if bad.any():
             j = int(np.argmax(bad))
             raise _fail(f"{check} between samples", robot, j, t0, float(val[j]), float(L[j]), unit, i)
@@ -514,7 +514,7 @@ def _check_lines(robot, traj: Trajectory, pending: list, used: dict, corners: di
         ori = np.where(in_zone, 0.0, rotation_angle_between(R, quat_to_matrix(slerp(qa, qb, u))))   # a zone blends it too
         for name, val, tol, unit, k in (("position", dev, LINE_POS_TOL_M, "mm", 1e3),
                                         ("orientation", ori, LINE_ORI_TOL_RAD, "deg", math.degrees(1.0))):
-            if val.max() > tol:
+            if not val.max() <= tol:               # (a NaN fails; argmax finds the first NaN)
                 n = int(np.argmax(val))
                 raise fail(f"line: {where}: the TCP {name} leaves the programmed line by {val[n] * k:.6g} {unit} "
                            f"at t = {tt[n]:.6f} s (tolerance {tol * k:g} {unit})")
@@ -545,7 +545,7 @@ def _check_lines(robot, traj: Trajectory, pending: list, used: dict, corners: di
         for name, val, lim, unit, k, what, times in checks:
             lim = np.broadcast_to(lim, val.shape)
             over = val - lim * (1 + FEED_REL_TOL) - 1e-12
-            if val.size and over.max() > 0:
+            if val.size and not over.max() <= 0:       # (a NaN fails)
                 n = int(np.argmax(over))            # the worst sample
                 raise fail(f"{name}: {where}: {val[n] * k:.6g} {unit} at t = {times[n]:.6f} s exceeds {what} "
                            f"{lim[n] * k:.6g} {unit}")
