@@ -18,7 +18,7 @@
    against mcap-python's own ``Writer`` writing the same messages (``write_mcap(...,
    library_writer=True)``: the same bytes, checked), the CSV against ``np.savetxt`` of the same
    numbers (the same text, checked), plan.json against the C JSON encoder on the same data (what
-   its indentation costs), and the joint plot's PNG (no baseline: its time per sample).
+   its layout costs: export.json_lines), and the joint plot's PNG (no baseline: its time per sample).
 
 Byte code: the cold processes run with Python's byte code cache on (a private
 ``PYTHONPYCACHEPREFIX`` folder, filled by one untimed run first), as an installed ``sixr`` runs;
@@ -358,7 +358,7 @@ def main(argv=None) -> int:
               f"{r['fk_s']:>8.4f} {r['s'] / r['fk_s']:>6.0f}x")
     out_sizes = () if a.no_scale else (10, 100) if a.quick else (100, 1000, 10000)
     if out_sizes:
-        base_of = {"mcap": "mcap-python's Writer", "csv": "np.savetxt", "plan.json": "C encoder, no indent",
+        base_of = {"mcap": "mcap-python's Writer", "csv": "np.savetxt", "plan.json": "C encoder, no layout",
                    "joints.png": "-"}
         print(f"\n{'outputs of plan()':<24} {'samples':>8} {'s':>8} {'baseline s':>11} {'ratio':>7} {'same':>5} "
               f"{'MB':>7} {'us/sample':>10}  baseline")
