@@ -242,7 +242,18 @@ class SphericalWrist:
 
     def solve_one(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> IKSolution:
         """One pose, a (4, 4) array, through the scalar twin (:mod:`.spherical_single`): the
-        result of :meth:`solve` for that pose, without numpy's cost per call on small arrays."""
+        result of :meth:`solve` for that pose, without numpy's cost per call on small arrays.
+        With the compiled kernels on, a chain solved before goes straight to the compiled
+        solver its first call prepared (``_compiled``), past the lookups of :meth:`_one` (0.4-0.5
+        us of a 5.6 us call: measured): the same call of the same kernel."""
+        if q_ref is None and accel.active():
+            d = chain.__dict__
+            P, consts = d.get("_ik_spherical_kernel"), d.get("_ik_spherical")
+            if P and consts is not None:
+                off = consts[1].offset_list
+                out = _one_compiled(chain, P, T_base_tcp, None, off[0], off[3], False)
+                if out is not None:
+                    return out[0]
         return self._one(ik_single, chain, T_base_tcp, q_ref, False)[0]
 
     def solve_one_batched(self, chain: Chain, T_base_tcp: np.ndarray, q_ref=None) -> IKSolution:
@@ -358,11 +369,16 @@ def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool)
     ok = bo[3].tolist() if check else None
     m, m2 = fo[8:10].tolist()       # the measures as the scalar path gives them: lists, expanded when asked
     f = bo[2].tolist()
-    sol = IKSolution.one_pose(chain, q, valid, bo[1], np.int64(status), np.float64(m2[1]), np.float64(m2[2]),
-                              (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)), (m2[0], (1, 1, 1)),
-                              (f[:4], (2, 2, 1)), (f[4], (1, 1, 1)))
-    sol.__dict__["_branch_measures"] = fo[10:].reshape(8, 3)   # for the compiled variants (kinematics.variants)
+    sol = IKSolution.one_pose(chain, q, valid, bo[1], _STATUS[status] if status < len(_STATUS) else np.int64(status),
+                              np.float64(m2[1]), np.float64(m2[2]), (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)),
+                              (m2[0], (1, 1, 1)), (f[:4], (2, 2, 1)), (f[4], (1, 1, 1)))
+    # the per-branch measures for the compiled variants (kinematics.variants), rows 10: of fo
+    sol.__dict__["_branch_fo"] = fo
     return sol, ok
+
+
+#: the statuses as the numpy scalars the batched solver's one-pose answer holds (immutable: shared)
+_STATUS = tuple(np.int64(k) for k in range(8))
 
 
 def _constants(chain: Chain) -> tuple[IKConstants, JointMap]:

@@ -144,3 +144,29 @@ def test_compiled_fk_guard_flags_are_the_old_flags(kernels, name, tool):
         assert ok.tolist() == want
         n += not all(want)
     assert n > 0
+
+
+@pytest.mark.parametrize("name", ["lai6r", "kuka_kr6_r700_sixx"])
+def test_a_chain_solved_before_goes_straight_to_its_compiled_solver(kernels, name, monkeypatch):
+    """With the kernels on, ik() of one pose on a chain whose compiled solver an earlier call
+    prepared skips SphericalWrist._one (its lookups), and answers as _one does; with a q_ref, or
+    with the kernels off, _one runs as before."""
+    robot = load(name)
+    kernels(True)
+    chain = robot.chain
+    Ts = kinematics.fk(robot, np.random.default_rng(3).uniform(robot.lower, robot.upper, (40, 6)))
+    Ts[::5, :3, 3] *= 3.0                                   # out of reach too
+    want = [kinematics.ik(chain, T) for T in Ts]            # the first call prepares the solver; _one answers
+    calls = []
+    orig = spherical.SphericalWrist._one
+    monkeypatch.setattr(spherical.SphericalWrist, "_one", lambda self, *a: calls.append(1) or orig(self, *a))
+    got = [kinematics.ik(chain, T) for T in Ts]
+    assert calls == []
+    for g, w in zip(got, want):
+        assert_identical(g, w)
+        assert_same_variants(kinematics.variants(chain, g), kinematics.variants(chain, w))
+    kinematics.ik(chain, Ts[0], q_ref=np.zeros(6))
+    assert calls == [1]
+    kernels(False)
+    kinematics.ik(chain, Ts[0])
+    assert calls == [1, 1]
