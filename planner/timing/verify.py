@@ -28,9 +28,11 @@ numbers as the move-by-move loop (:func:`_check_move`), which runs only when the
 violation, or a straight-line deviation within a relative 1e-6 of its tolerance (its sums are
 rounded in another order there): the loop then raises the first violation with its message, as
 before. With the compiled kernels on (:mod:`kinematics.accel`), the sample checks and the
-extremes run compiled (:mod:`._verify_jit`: the same answers and margins, tested). A NaN time,
-sample, ratio or constant-jerk extreme fails its check in every path (their comparisons are
-written so that NaN is not within a limit).
+extremes run compiled (:mod:`._verify_jit`: the same answers and margins, tested). A NaN fails
+every check in every path, with the check's own message: a time, a sample, a ratio, a phase
+position or extreme, a point of a re-sampling between samples (a linear move's joint path, the
+smooth law's), a waypoint's reach, a line's deviation or speed (every comparison is written so
+that NaN is not within a limit; ``tests/timing/test_verify_nan.py``).
 """
 
 from __future__ import annotations
