@@ -329,6 +329,8 @@ def plan(job: Job, *, profile: str | None = None, mode: str = "ptp", dialect: st
     traj = time_selection(rep, mode, dt, blend, return_home_fj=fj_home, return_home_pl=pl_home, dialect=dialect,
                           settings=settings)
     stages["timing"] = time.perf_counter() - t0
+    if _large(rep):     # what the time law freed: before the program stage's many small objects
+        _trim_heap()
     stage("program")
     t0 = time.perf_counter()
     W = len(rep.job.waypoints)     # the expanded job's (approach and retract moves included)
@@ -371,8 +373,19 @@ def _release_candidates(rep: SelectionReport) -> None:
     histories): without it 109-114 MB, and 110-127 MB with the time law as of 9842b27 (as its large
     arrays happened to reuse the holes or not); with it 108-111 and 111-112 MB."""
     rep.candidates = None
-    if int(rep.selection.candidate_counts.sum()) >= TRIM_CANDIDATES:
+    if _large(rep):
         _trim_heap()
+
+
+def _large(rep: SelectionReport) -> bool:
+    """A plan large enough that its stages give the heap space they free back to the system
+    (:data:`TRIM_CANDIDATES`): after the selection (:func:`_release_candidates`) and after the
+    time law, whose freed temporaries (the ruckig pass's, the sampling's and the verifier's
+    chunks) otherwise stay with the process under the program stage's allocations. Measured
+    (plan() of the 10,000-waypoint grid job, peak RSS growth, fresh processes): 105.6-108.4 MB
+    without the second trim (the program stage's 10,000 moves, text and parse-back on top of
+    them), 99.4-99.6 MB with it, the time law's own peak (its samples and the verifier)."""
+    return int(rep.selection.candidate_counts.sum()) >= TRIM_CANDIDATES
 
 
 def _trim_heap() -> None:

@@ -134,3 +134,16 @@ def test_the_heap_trim_is_glibcs_or_nothing(monkeypatch):
     import ctypes
     monkeypatch.setattr(ctypes, "CDLL", lambda *_: (_ for _ in ()).throw(AssertionError("not on darwin")))
     pipeline._trim_heap()
+
+
+@pytest.mark.parametrize("threshold, trims", [(0, ["select", "timing"]), (10**9, [])])
+def test_a_large_plan_gives_the_heap_back_after_the_selection_and_after_the_time_law(threshold, trims, monkeypatch):
+    """The two trims of a large plan (planner.pipeline._large): after the selection's candidates
+    are dropped and after the time law, before the program stage; none for a small plan. The
+    figures that decided them are in _large's docstring (peak RSS, measured)."""
+    import planner.pipeline as pipeline
+    monkeypatch.setattr(pipeline, "TRIM_CANDIDATES", threshold)
+    seen, stage = [], []
+    monkeypatch.setattr(pipeline, "_trim_heap", lambda: seen.append(stage[-1]))
+    plan(JOBS[sorted(JOBS)[0]](), on_stage=stage.append)
+    assert seen == trims
