@@ -22,7 +22,7 @@ from serving import alive, children  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 JOB = tomllib.loads((ROOT / "experiments/jobs/paper_box.toml").read_text())
-HEAVY = bench_timing.grid_job(3000)     # ~2.3 s of planning on this machine's cores, unloaded
+HEAVY = bench_timing.grid_job(3000)     # ~0.3 s of planning, a few seconds with its files (issue 17's speed)
 HEAVIER = bench_timing.grid_job(8000)   # several seconds
 
 
@@ -148,7 +148,8 @@ def test_a_refused_job_stores_nothing_and_a_cancelled_one_leaves_its_lane(tmp_pa
     data = tmp_path / "d"
     c = make_client(data, workers=1, queue_limit=1, job_timeout_s=4)
     warm(c)
-    first = c.post("/v1/jobs", json={"job": HEAVY}).json()["id"]
+    # (HEAVIER: a job that outlasts its 4 s limit; HEAVY's plan and files now take about that long)
+    first = c.post("/v1/jobs", json={"job": HEAVIER}).json()["id"]
     assert wait_job(c, first, until=("running",))["status"] == "running"
     second = c.post("/v1/jobs", json={"job": JOB}).json()["id"]     # waits: one may wait
     r = c.post("/v1/jobs", json={"job": JOB})
