@@ -84,7 +84,7 @@ def test_a_sync_plan_past_its_timeout_stops_its_worker(tmp_path, make_client):
     warm(c, sync=False)
     (before,) = workers_of_this_process()
     t0 = time.perf_counter()
-    r = c.post("/v1/plan", json={"job": HEAVY})
+    r = c.post("/v1/plan", json={"job": HEAVIER})     # (HEAVY's sync plan now takes 0.7-1.2 s: too near 0.6)
     took = time.perf_counter() - t0
     assert r.status_code == 504 and r.json()["detail"] == \
         "plan time-out: longer than 0.6 s (plan_timeout_s); its worker was stopped"
