@@ -228,8 +228,8 @@ def _plain(a: np.ndarray, dtype) -> np.ndarray:
 def _variants_compiled(kern, bounds, sol: IKSolution) -> Variants:
     """:func:`_variants_single` by the compiled kernel (:mod:`kinematics._variants_jit`): the
     same joint vectors, branches and measures, laid out the same way."""
-    fo = sol.__dict__.get("_branch_fo")           # the compiled solver's rows, 10: its (K, 3) measures
-    meas = fo[10:].reshape(8, 3) if fo is not None else np.stack([sol.sin_theta5, sol.shoulder_m, sol.elbow], axis=1)
+    meas = sol.__dict__.get("_branch_measures")   # the compiled solver's (K, 3) measures, flattened
+    meas = meas.reshape(-1, 3) if meas is not None else np.stack([sol.sin_theta5, sol.shoulder_m, sol.elbow], axis=1)
     buf, b = kern(_plain(sol.q, np.float64), _plain(sol.within_limits, np.bool_), bounds[0], bounds[1],
                   SAME_JOINTS_RAD, _plain(meas, np.float64))
     n = len(b)

@@ -372,8 +372,9 @@ def _one_compiled(chain, compiled, T, Tl, ref1: float, ref4: float, check: bool)
     sol = IKSolution.one_pose(chain, q, valid, bo[1], _STATUS[status] if status < len(_STATUS) else np.int64(status),
                               np.float64(m2[1]), np.float64(m2[2]), (m[:4], (2, 2, 1)), (m[4:6], (1, 2, 1)),
                               (m2[0], (1, 1, 1)), (f[:4], (2, 2, 1)), (f[4], (1, 1, 1)))
-    # the per-branch measures for the compiled variants (kinematics.variants), rows 10: of fo
-    sol.__dict__["_branch_fo"] = fo
+    # the per-branch measures (8, 3) for the compiled variants (kinematics.variants), left as the
+    # kernel's rows (4, 6) of them (a view; reshape(-1, 3) where they are read)
+    sol.__dict__["_branch_measures"] = fo[10:]
     return sol, ok
 
 
