@@ -582,7 +582,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args))
     except Exception as exc:
         # imported here, not before the command: `sixr --help` imports no kinematics, and
-        # `sixr plan` starts its plot worker before the kinematics' import (~0.1 s earlier)
+        # `sixr plan` starts its plot worker before numpy and the kinematics are imported
         from .errors import UserError
         if not isinstance(exc, UserError):
             raise
@@ -597,8 +597,9 @@ def entry() -> int:
     cyclic collector over all of them (the imports' classes, pydantic's validators, numpy's
     modules) while it clears the modules: 60-150 ms of a cold ``sixr plan`` of the paper job
     after its last output (measured, this machine: the whole command 0.40-0.46 s against
-    0.47-0.59 s over three alternating rounds; 0.496 against 0.565 s, best of 12 alternating). Objects outside reference cycles are still freed as before;
-    cycles are left to the process's exit, which loses nothing: every output is closed and
+    0.47-0.59 s over three alternating rounds; 0.496 against 0.565 s, best of 12 alternating).
+    Objects outside reference cycles are still freed as before; cycles are left to the
+    process's exit, which loses nothing: every output is closed and
     renamed before :func:`main` returns, and the interpreter flushes stdout and stderr itself.
     In-process callers use :func:`main`, which leaves the collector on or off as it found it."""
     import gc
